@@ -1,0 +1,42 @@
+"""The `stlplan` command: one Typer app joining the per-command modules."""
+
+from __future__ import annotations
+
+import typer
+
+from .. import __version__
+from .check import check
+from .eval_cmd import eval_
+
+app = typer.Typer(
+    name="stlplan",
+    help="Robust planning from Signal Temporal Logic specifications.\n\n"
+    "Exit codes: 0 ok / spec satisfied, 1 spec violated or counterexample found, "
+    "2 bad input, 3 solver or numerical failure.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"stlplan {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Robust planning from Signal Temporal Logic specifications."""
+
+
+app.command("check")(check)
+app.command("eval")(eval_)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

@@ -1,0 +1,132 @@
+"""`stlplan eval SPEC --trace FILE`: robustness of a spec on a recorded trace."""
+
+from __future__ import annotations
+
+import json
+import math
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from ..errors import SpecError, did_you_mean
+from ..stl import ast
+from ..stl.analysis import signal_names
+from ..stl.printer import format_formula, format_number
+from ..traces import load_trace_csv
+from .exits import OK, VIOLATED, handle_errors
+from .specs import load_spec
+
+
+class At(str, Enum):
+    start = "start"
+    all = "all"
+
+
+def json_value(x: float) -> float | None:
+    """A float for JSON; None for +-inf and NaN (JSON has no such numbers)."""
+    return float(x) if math.isfinite(x) else None
+
+
+def _infinite_note(x: float) -> str | None:
+    if math.isnan(x):
+        return "NaN"
+    if math.isinf(x):
+        return "+inf" if x > 0 else "-inf"
+    return None
+
+
+@handle_errors
+def eval_(
+    spec: Annotated[str, typer.Argument(help="The STL spec, or @FILE to read it from a file.")],
+    trace: Annotated[Path, typer.Option("--trace", help="CSV file: header, then one row per "
+                                        "sample; a t column gives dt.")],
+    dt: Annotated[float | None, typer.Option("--dt", help="Sample time in seconds (needed "
+                                             "when the CSV has no t column).")] = None,
+    smoothing: Annotated[float | None, typer.Option("--smoothing", "-k", help="Smooth "
+                         "semantics with this k (default: exact).")] = None,
+    at: Annotated[At, typer.Option("--at", help="Robustness at t = 0 (start) or at every "
+                                   "sample (all).")] = At.start,
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
+) -> None:
+    """Robustness of SPEC on a CSV trace. Exit 0 if satisfied (rho > 0 at t = 0), 1 if not."""
+    formula, text, source = load_spec(spec)
+    data = load_trace_csv(trace)
+    dt = _resolve_dt(dt, data.dt, data.source, data.n_samples)
+    names = signal_names(formula)
+    missing = [n for n in names if n not in data.signals]
+    if missing:
+        name = missing[0]
+        columns = [c for c in data.signals if c != "t"] or list(data.signals)
+        raise SpecError(
+            f"the spec reads signal '{name}' but {data.source} has no such column"
+            f"{did_you_mean(name, columns)}; its columns: {', '.join(data.signals)}"
+        )
+    if smoothing is not None and not (smoothing > 0 and math.isfinite(smoothing)):
+        raise SpecError(f"--smoothing must be a positive number, got {smoothing:g}")
+
+    from .jaxsetup import init_jax
+
+    init_jax(x64=True)
+    from ..stl.compile import compile_formula, robustness
+
+    compile_formula(formula, names, dt, smoothing=smoothing, text=text, source=source)
+    values = robustness(formula, data.signals, dt, smoothing=smoothing, at="all")
+    rho0 = float(values[0])
+    satisfied = rho0 > 0
+    parts = [
+        (format_formula(child), robustness(child, data.signals, dt, smoothing=smoothing))
+        for child in ast.children(formula)
+    ]
+    if as_json:
+        out = {
+            "formula": format_formula(formula),
+            "semantics": "exact" if smoothing is None else "smooth",
+            "smoothing": smoothing,
+            "dt": dt,
+            "n_samples": data.n_samples,
+            "robustness": json_value(rho0),
+            "satisfied": satisfied,
+            "subformulas": [
+                {"formula": f, "robustness": json_value(v), "satisfied": v > 0,
+                 **({"note": _infinite_note(v)} if _infinite_note(v) else {})}
+                for f, v in parts
+            ],
+        }
+        if _infinite_note(rho0):
+            out["note"] = f"robustness is {_infinite_note(rho0)} (shown as null)"
+        if at is At.all:
+            out["trace"] = [json_value(float(v)) for v in values]
+            out["time"] = [i * dt for i in range(len(values))]
+        print(json.dumps(out, indent=2))
+    elif at is At.all:
+        print("t,robustness")
+        for i, v in enumerate(values):
+            print(f"{format_number(i * dt)},{_show(float(v))}")
+    else:
+        verdict = "satisfied" if satisfied else "violated"
+        print(f"{_show(rho0)}  ({verdict})")
+        for f, v in parts:
+            print(f"  {_show(v):>12}  {f}")
+    raise typer.Exit(OK if satisfied else VIOLATED)
+
+
+def _show(x: float) -> str:
+    return format_number(x) if math.isinf(x) else f"{x:.6g}"
+
+
+def _resolve_dt(flag: float | None, from_file: float | None, source: str, n: int) -> float:
+    if flag is not None:
+        if not (flag > 0 and math.isfinite(flag)):
+            raise SpecError(f"--dt must be a positive number, got {flag:g}")
+        if from_file is not None and abs(flag - from_file) > 1e-6 * flag:
+            raise SpecError(
+                f"--dt {flag:g} disagrees with the t column of {source} (dt = {from_file:g})"
+            )
+        return flag
+    if from_file is not None:
+        return from_file
+    if n == 1:
+        return 1.0
+    raise SpecError(f"{source} has no t column: give the sample time with --dt")

@@ -1,0 +1,28 @@
+"""Reading a spec argument: literal text, or @path to a file holding it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import SpecError
+from ..stl import ast
+from ..stl.parser import parse_formula
+
+
+def read_spec(argument: str) -> tuple[str, str | None]:
+    """The spec text and its source file (None for a literal) from a CLI argument."""
+    if argument.startswith("@"):
+        path = Path(argument[1:])
+        try:
+            return path.read_text(encoding="utf-8"), str(path)
+        except FileNotFoundError:
+            raise SpecError(f"no such spec file: {path}") from None
+        except (OSError, UnicodeDecodeError) as err:
+            raise SpecError(f"cannot read spec file {path}: {err}") from None
+    return argument, None
+
+
+def load_spec(argument: str) -> tuple[ast.Formula, str, str | None]:
+    """Parse a CLI spec argument; returns the formula, its text and its source."""
+    text, source = read_spec(argument)
+    return parse_formula(text, source=source), text, source

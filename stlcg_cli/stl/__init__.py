@@ -1,0 +1,1 @@
+"""The STL language: syntax, analysis and (lazily imported) JAX semantics."""

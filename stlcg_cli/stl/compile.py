@@ -1,0 +1,324 @@
+"""Compile STL formulas to JAX robustness functions, exact or smooth.
+
+``compile_formula`` walks the formula tree once, at trace time, and returns a function of the
+signal table; every operator is a whole-trace array operation (see ``reductions``), so the
+result is jit-, grad- and vmap-able and linear in the trace length.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from functools import lru_cache
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import SpecError
+from . import ast
+from .analysis import Steps, interval_steps, signal_names
+from .expressions import compile_expression
+from .parser import parse_formula
+from .reductions import (
+    BIG,
+    CLAMP,
+    LOGSUMEXP,
+    MAX,
+    MIN,
+    MOBIUS,
+    Elems,
+    Monoid,
+    clamp_elements,
+    future_window,
+    mobius_elements,
+    past_window,
+)
+
+TraceFn = Callable[[jax.Array], jax.Array]
+
+
+class _Semantics(NamedTuple):
+    """The operations one semantics (exact or smooth) gives each STL operator."""
+
+    smooth: bool
+    scale: float
+    top: float
+    maximum: Callable[[Sequence[jax.Array]], jax.Array]
+    minimum: Callable[[Sequence[jax.Array]], jax.Array]
+    window_max: Monoid
+    chain: Monoid
+    step: Callable[[jax.Array, jax.Array], Elems]
+    chain_value: Callable[[Elems], jax.Array]
+
+
+def _stack_max(xs: Sequence[jax.Array]) -> jax.Array:
+    out = xs[0]
+    for x in xs[1:]:
+        out = jnp.maximum(out, x)
+    return out
+
+
+def _stack_min(xs: Sequence[jax.Array]) -> jax.Array:
+    out = xs[0]
+    for x in xs[1:]:
+        out = jnp.minimum(out, x)
+    return out
+
+
+def _soft_max(xs: Sequence[jax.Array]) -> jax.Array:
+    if len(xs) == 2:
+        return jnp.logaddexp(xs[0], xs[1])
+    return jax.nn.logsumexp(jnp.stack(jnp.broadcast_arrays(*xs)), axis=0)
+
+
+def _soft_min(xs: Sequence[jax.Array]) -> jax.Array:
+    return -_soft_max([-x for x in xs])
+
+
+def _smooth_step(phi: jax.Array, psi: jax.Array) -> Elems:
+    return mobius_elements(jnp.clip(phi, -BIG, BIG), jnp.clip(psi, -BIG, BIG))
+
+
+_EXACT = _Semantics(
+    smooth=False,
+    scale=1.0,
+    top=math.inf,
+    maximum=_stack_max,
+    minimum=_stack_min,
+    window_max=MAX,
+    chain=CLAMP,
+    step=clamp_elements,
+    chain_value=lambda e: e[0],
+)
+
+
+def _smooth(k: float) -> _Semantics:
+    return _Semantics(
+        smooth=True,
+        scale=k,
+        top=BIG,
+        maximum=_soft_max,
+        minimum=_soft_min,
+        window_max=LOGSUMEXP,
+        chain=MOBIUS,
+        step=_smooth_step,
+        chain_value=lambda e: e[1],
+    )
+
+
+def compile_formula(
+    formula: ast.Formula | str,
+    signals: Sequence[str],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: str = "start",
+    text: str | None = None,
+    source: str | None = None,
+) -> TraceFn:
+    """A JAX function from an (N, len(signals)) array to the robustness of ``formula``.
+
+    Columns follow the order of ``signals``. ``smoothing=None`` gives the exact (max/min)
+    semantics; a positive k gives the smooth one, every max and min replaced by
+    (1/k) logsumexp(k x) and its negated twin. ``at="start"`` returns the robustness at t = 0,
+    ``at="all"`` the whole (N,) robustness trace.
+    """
+    if isinstance(formula, str):
+        text = formula
+        formula = parse_formula(formula, source=source)
+    if at not in ("start", "all"):
+        raise ValueError(f"at must be 'start' or 'all', got {at!r}")
+    if smoothing is not None and not (smoothing > 0 and math.isfinite(smoothing)):
+        raise SpecError(f"the smoothing k must be a positive number, got {smoothing!r}")
+    index = {name: i for i, name in enumerate(signals)}
+    sem = _EXACT if smoothing is None else _smooth(float(smoothing))
+    trace = _Compiler(sem, index, dt, text, source).formula(formula)
+
+    def robustness_of(X: jax.Array) -> jax.Array:
+        out = trace(X)
+        if sem.smooth:
+            out = jnp.where(
+                out >= BIG / 2, jnp.inf, jnp.where(out <= -BIG / 2, -jnp.inf, out / sem.scale)
+            )
+        return out if at == "all" else out[0]
+
+    return robustness_of
+
+
+class _Compiler:
+    """Turns formula nodes into trace functions under one semantics."""
+
+    def __init__(
+        self,
+        sem: _Semantics,
+        index: Mapping[str, int],
+        dt: float,
+        text: str | None,
+        source: str | None,
+    ) -> None:
+        self.sem = sem
+        self.index = index
+        self.dt = dt
+        self.text = text
+        self.source = source
+
+    def steps(self, interval: ast.Interval) -> Steps:
+        try:
+            return interval_steps(interval, self.dt, text=self.text)
+        except SpecError as err:
+            raise err.with_source(self.source) if self.source else err from None
+
+    def formula(self, node: ast.Formula) -> TraceFn:
+        sem = self.sem
+        if isinstance(node, ast.Constant):
+            value = sem.top if node.value else -sem.top
+            return lambda X: jnp.full(X.shape[:-1], value, X.dtype)
+        if isinstance(node, ast.Predicate):
+            return self.predicate(node)
+        if isinstance(node, ast.FormulaRef):
+            raise SpecError(
+                f"unresolved formula reference '{node.name}'",
+                text=self.text,
+                line=node.span.line if node.span else None,
+                column=node.span.column if node.span else None,
+                source=self.source,
+            )
+        if isinstance(node, ast.Not):
+            inner = self.formula(node.operand)
+            return lambda X: -inner(X)
+        if isinstance(node, (ast.And, ast.Or)):
+            parts = [self.formula(op) for op in node.operands]
+            reduce = sem.minimum if isinstance(node, ast.And) else sem.maximum
+            return lambda X: reduce([p(X) for p in parts])
+        if isinstance(node, ast.Implies):
+            a, b = self.formula(node.left), self.formula(node.right)
+            return lambda X: sem.maximum([-a(X), b(X)])
+        if isinstance(node, ast.Iff):
+            a, b = self.formula(node.left), self.formula(node.right)
+
+            def iff(X: jax.Array) -> jax.Array:
+                x, y = a(X), b(X)
+                return sem.minimum([sem.maximum([-x, y]), sem.maximum([x, -y])])
+
+            return iff
+        if isinstance(node, ast.UNARY_TEMPORAL):
+            inner = self.formula(node.operand)
+            steps = self.steps(node.interval)
+            future = isinstance(node, (ast.Eventually, ast.Always))
+            sign = 1.0 if isinstance(node, (ast.Eventually, ast.Once)) else -1.0
+            return lambda X: sign * self.window(sign * inner(X), steps, future)
+        if isinstance(node, ast.BINARY_TEMPORAL):
+            a, b = self.formula(node.left), self.formula(node.right)
+            steps = self.steps(node.interval)
+            if isinstance(node, ast.Until):
+                return lambda X: self.until(a(X), b(X), steps, future=True)
+            if isinstance(node, ast.Since):
+                return lambda X: self.until(a(X), b(X), steps, future=False)
+            return lambda X: -self.until(-a(X), -b(X), steps, future=True)
+        raise TypeError(f"not a formula node: {node!r}")
+
+    def predicate(self, node: ast.Predicate) -> TraceFn:
+        left = compile_expression(node.left, self.index, text=self.text, source=self.source)
+        right = compile_expression(node.right, self.index, text=self.text, source=self.source)
+        greater = node.rel in (">", ">=")
+        scale = self.sem.scale
+        smooth = self.sem.smooth
+
+        def margin(X: jax.Array) -> jax.Array:
+            lhs, rhs = left(X), right(X)
+            value = lhs - rhs if greater else rhs - lhs
+            value = jnp.broadcast_to(value, X.shape[:-1]).astype(X.dtype)
+            return jnp.clip(scale * value, -BIG, BIG) if smooth else value
+
+        return margin
+
+    def window(self, x: jax.Array, steps: Steps, future: bool) -> jax.Array:
+        """Max over the window (the caller negates around it for a min)."""
+        reduce = future_window if future else past_window
+        return reduce((x,), steps.lo, steps.hi, self.sem.window_max)[0]
+
+    def window_min(self, x: jax.Array, steps: Steps, future: bool) -> jax.Array:
+        if self.sem.smooth:
+            return -self.window(-x, steps, future)
+        reduce = future_window if future else past_window
+        return reduce((x,), steps.lo, steps.hi, MIN)[0]
+
+    def until(self, phi: jax.Array, psi: jax.Array, steps: Steps, future: bool) -> jax.Array:
+        """phi U psi (future) or phi S psi (past) over the interval, as a chain of clamps.
+
+        rho(t) = min(min of phi over the first ``lo`` samples, V(t +- lo)), where V(s) composes
+        the steps x -> min(phi_i, max(psi_i, x)) over the window and applies them to -inf.
+        """
+        sem = self.sem
+        reduce = future_window if future else past_window
+        chain = reduce(sem.step(phi, psi), steps.lo, steps.hi, sem.chain)
+        value = sem.chain_value(chain)
+        if steps.lo > 0:
+            head = self.window_min(phi, Steps(0, steps.lo - 1), future)
+            value = sem.minimum([head, value])
+        return value
+
+
+def _default_dtype() -> jnp.dtype:
+    return jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+
+
+@lru_cache(maxsize=256)
+def _jitted(
+    formula: ast.Formula, names: tuple[str, ...], dt: float, smoothing: float | None, at: str
+) -> TraceFn:
+    return jax.jit(compile_formula(formula, names, dt, smoothing=smoothing, at=at))
+
+
+def signal_table(
+    signals: Mapping[str, object], names: Sequence[str], dtype: object = None
+) -> jax.Array:
+    """Stack named 1-D signals into the (N, len(names)) table compiled formulas read."""
+    columns = []
+    length = None
+    for name in names:
+        if name not in signals:
+            raise SpecError(f"the trace has no signal '{name}'; it has: {', '.join(signals)}")
+        col = np.asarray(signals[name], dtype=float)
+        if col.ndim != 1:
+            raise SpecError(f"signal '{name}' must be one-dimensional, got shape {col.shape}")
+        if length is not None and col.shape[0] != length:
+            raise SpecError(
+                f"signals differ in length: '{name}' has {col.shape[0]} samples, "
+                f"'{names[0]}' has {length}"
+            )
+        length = col.shape[0]
+        columns.append(col)
+    if length == 0:
+        raise SpecError("the trace is empty: signals need at least one sample")
+    if not columns:
+        any_signal = next(iter(signals.values()), None)
+        length = 1 if any_signal is None else max(1, len(np.asarray(any_signal)))
+        return jnp.zeros((length, 0), dtype or _default_dtype())
+    return jnp.asarray(np.stack(columns, axis=1), dtype or _default_dtype())
+
+
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: str = "start",
+) -> float | np.ndarray:
+    """Robustness of ``formula`` on a trace of named signals sampled every ``dt`` seconds.
+
+    Returns a float at t = 0 (``at="start"``) or the robustness trace as a NumPy array
+    (``at="all"``). ``smoothing=k`` selects the smooth semantics.
+    """
+    text = formula if isinstance(formula, str) else None
+    if isinstance(formula, str):
+        formula = parse_formula(formula)
+    names = tuple(signal_names(formula))
+    compile_formula(formula, names, dt, smoothing=smoothing, at=at, text=text)  # validate now
+    table = signal_table(signals, names)
+    fn = _jitted(formula, names, float(dt), None if smoothing is None else float(smoothing), at)
+    out = np.asarray(fn(table))
+    return float(out) if at == "start" else out

@@ -1,0 +1,124 @@
+"""Read signal traces from CSV files, with located errors for every kind of bad input."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SpecError
+
+
+@dataclass(frozen=True)
+class Trace:
+    """Named signals sampled every ``dt`` seconds (``dt`` is None when the file has no t)."""
+
+    signals: dict[str, np.ndarray]
+    dt: float | None
+    source: str
+
+    @property
+    def n_samples(self) -> int:
+        return len(next(iter(self.signals.values()))) if self.signals else 0
+
+
+def load_trace_csv(path: str | Path) -> Trace:
+    """Load a CSV trace: a header row, then one row per sample; a ``t`` column gives dt.
+
+    Raises SpecError (with file, line and column) for a missing file, a ragged row, a value
+    that is not a finite number, a non-uniform or non-increasing ``t`` or an empty trace.
+    """
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError(f"no such trace file: {source}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SpecError(f"cannot read trace file {source}: {err}") from None
+    rows = list(csv.reader(text.splitlines()))
+    lines = text.splitlines()
+
+    def error(message: str, line: int, column: int = 1) -> SpecError:
+        return SpecError(message, text=text, line=line, column=column, source=source)
+
+    header_at = next((i for i, r in enumerate(rows) if any(c.strip() for c in r)), None)
+    if header_at is None:
+        raise SpecError("the trace file is empty: it needs a header row and samples",
+                        source=source)
+    header = [c.strip() for c in rows[header_at]]
+    for j, name in enumerate(header):
+        if not name:
+            raise error(
+                "empty column name in the header", header_at + 1, _column(lines[header_at], j)
+            )
+        if header.index(name) != j:
+            raise error(f"column '{name}' appears twice in the header", header_at + 1,
+                        _column(lines[header_at], j))
+    values: list[list[float]] = []
+    line_of_sample: list[int] = []
+    for i in range(header_at + 1, len(rows)):
+        row = rows[i]
+        if not any(c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise error(f"row has {len(row)} values but the header names {len(header)} columns",
+                        i + 1)
+        parsed = []
+        for j, cell in enumerate(row):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise error(f"'{cell.strip()}' in column '{header[j]}' is not a number",
+                            i + 1, _column(lines[i], j)) from None
+            if not math.isfinite(value):
+                raise error(f"column '{header[j]}' holds {cell.strip()}; values must be finite",
+                            i + 1, _column(lines[i], j))
+            parsed.append(value)
+        values.append(parsed)
+        line_of_sample.append(i + 1)
+    if not values:
+        raise error("the trace has a header but no samples", header_at + 1)
+    table = np.asarray(values, dtype=float)
+    signals = {name: table[:, j] for j, name in enumerate(header)}
+    dt = None
+    if "t" in signals:
+        dt = _uniform_step(signals["t"], lambda msg, k: error(msg, line_of_sample[k]))
+    return Trace(signals, dt, source)
+
+
+def _uniform_step(t: np.ndarray, error) -> float | None:
+    """The sample time of a uniformly spaced, increasing t column; errors name the bad row."""
+    if t.shape[0] < 2:
+        return None
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        bad = int(np.argmax(steps <= 0)) + 1
+        raise error("the t column must increase from row to row", bad)
+    typical = float(np.median(steps))
+    tol = 1e-6 * typical + 1e-9 * float(np.max(np.abs(t)))
+    off = np.abs(steps - typical) > tol
+    if np.any(off):
+        bad = int(np.argmax(off)) + 1
+        raise error(
+            f"the t column is not uniformly spaced (a step of {steps[bad - 1]:g} s here, "
+            f"{typical:g} s elsewhere); resample the trace first",
+            bad,
+        )
+    return float((t[-1] - t[0]) / (t.shape[0] - 1))
+
+
+def _column(line: str, index: int) -> int:
+    """1-based column where the ``index``-th comma-separated cell of ``line`` starts."""
+    col = 0
+    for _ in range(index):
+        nxt = line.find(",", col)
+        if nxt < 0:
+            return col + 1
+        col = nxt + 1
+    while col < len(line) and line[col] == " ":
+        col += 1
+    return col + 1

@@ -1,0 +1,92 @@
+"""The wheel: it ships the grammar, and its console script works outside the source tree."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _env() -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env.update(PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_INPUT="1", STLPLAN_NO_CACHE="1")
+    return env
+
+
+def _run(cmd: list[str], *, cwd: Path, timeout: float) -> subprocess.CompletedProcess:
+    try:
+        proc = subprocess.run(
+            cmd, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=timeout
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"timed out after {timeout} s: {' '.join(map(str, cmd))}")
+    assert proc.returncode == 0, f"{' '.join(map(str, cmd))}\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("wheel")
+    # build isolation fetches hatchling from the package index
+    _run(
+        [sys.executable, "-m", "pip", "wheel", str(REPO), "--no-deps", "-q", "-w", str(out)],
+        cwd=REPO,
+        timeout=120,
+    )
+    wheels = list(out.glob("stlplan-*.whl"))
+    assert len(wheels) == 1, list(out.iterdir())
+    return wheels[0]
+
+
+def test_wheel_contains_the_grammar_and_entry_point(wheel):
+    with zipfile.ZipFile(wheel) as zf:
+        names = set(zf.namelist())
+        assert "stlcg_cli/grammars/stl.lark" in names
+        grammar = (REPO / "grammars" / "stl.lark").read_bytes()
+        assert zf.read("stlcg_cli/grammars/stl.lark") == grammar
+        assert "stlcg_cli/stl/parser.py" in names
+        assert "stlcg_cli/cli/app.py" in names
+        entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
+        assert "stlplan = stlcg_cli.cli.app:main" in zf.read(entry_points).decode()
+        # tests and benchmarks stay out of the wheel
+        assert not any(n.startswith(("tests/", "benchmarks/")) for n in names)
+
+
+def test_installed_wheel_runs_outside_the_source_tree(wheel, tmp_path):
+    venv = tmp_path / "venv"
+    _run(
+        [sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
+        cwd=tmp_path,
+        timeout=60,
+    )
+    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
+    python = bindir / "python"
+    _run(
+        [str(python), "-m", "pip", "install", "--no-deps", "-q", str(wheel)],
+        cwd=tmp_path,
+        timeout=120,
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+
+    # the venv's copy shadows the editable checkout, and reads its grammar from package data
+    where = _run(
+        [str(python), "-c", "import stlcg_cli; print(stlcg_cli.__file__)"],
+        cwd=elsewhere,
+        timeout=30,
+    ).stdout.strip()
+    assert Path(where).resolve().is_relative_to(venv.resolve()), where
+
+    proc = _run([str(bindir / "stlplan"), "check", "F x > 0"], cwd=elsewhere, timeout=30)
+    assert proc.stdout.splitlines() == [
+        "F x > 0",
+        "signals: x",
+        "horizon: unbounded into the future, 0 s into the past",
+    ]
+    assert proc.stderr == ""
