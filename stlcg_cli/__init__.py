@@ -23,9 +23,29 @@ _LAZY = {
     "robustness": "stlcg_cli.stl.compile",
     "compile_formula": "stlcg_cli.stl.compile",
     "signal_table": "stlcg_cli.stl.compile",
+    "load_mission": "stlcg_cli.mission.loader",
+    "parse_mission": "stlcg_cli.mission.loader",
+    "simulate": "stlcg_cli.mission.simulate",
+    "rollout_fn": "stlcg_cli.mission.simulate",
+    "robustness_fn": "stlcg_cli.mission.simulate",
+    "initial_theta": "stlcg_cli.mission.simulate",
+    "exogenous_space": "stlcg_cli.mission.spaces",
+    "design_space": "stlcg_cli.mission.spaces",
+    "chi_from_values": "stlcg_cli.mission.spaces",
+    "get_model": "stlcg_cli.dynamics.registry",
 }
 
 if TYPE_CHECKING:
+    from .dynamics.registry import get_model as get_model
+    from .mission.loader import load_mission as load_mission
+    from .mission.loader import parse_mission as parse_mission
+    from .mission.simulate import initial_theta as initial_theta
+    from .mission.simulate import robustness_fn as robustness_fn
+    from .mission.simulate import rollout_fn as rollout_fn
+    from .mission.simulate import simulate as simulate
+    from .mission.spaces import chi_from_values as chi_from_values
+    from .mission.spaces import design_space as design_space
+    from .mission.spaces import exogenous_space as exogenous_space
     from .stl.compile import compile_formula as compile_formula
     from .stl.compile import robustness as robustness
     from .stl.compile import signal_table as signal_table
@@ -41,14 +61,24 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "SpecError",
+    "chi_from_values",
     "compile_formula",
+    "design_space",
+    "exogenous_space",
     "format_formula",
     "future_horizon",
+    "get_model",
+    "initial_theta",
+    "load_mission",
     "parse_expression",
     "parse_formula",
+    "parse_mission",
     "past_horizon",
     "robustness",
+    "robustness_fn",
+    "rollout_fn",
     "signal_names",
     "signal_table",
+    "simulate",
     "smoothing_error_bound",
 ]

@@ -7,6 +7,8 @@ import typer
 from .. import __version__
 from .check import check
 from .eval_cmd import eval_
+from .models_cmd import models
+from .simulate_cmd import simulate
 
 app = typer.Typer(
     name="stlplan",
@@ -35,6 +37,8 @@ def _root(
 
 app.command("check")(check)
 app.command("eval")(eval_)
+app.command("simulate")(simulate)
+app.command("models")(models)
 
 
 def main() -> None:

@@ -57,12 +57,15 @@ def parse_formula(
     formulas: Mapping[str, ast.Formula] | None = None,
     *,
     source: str | None = None,
+    resolve: bool = True,
 ) -> ast.Formula:
     """Parse STL text into a formula.
 
     ``formulas`` maps names to already-parsed formulas that the text may refer to by name
     (``reach and speed_limit``); references to them are replaced by the formulas themselves.
-    Raises :class:`SpecError` with line, column and a caret for any problem.
+    With ``resolve=False`` references stay as :class:`ast.FormulaRef` nodes (for callers that
+    order named formulas by their dependencies first). Raises :class:`SpecError` with line,
+    column and a caret for any problem.
     """
     tree = _parse_tree(text, source)
     node = _build(tree, text, source)
@@ -73,6 +76,8 @@ def parse_formula(
             text,
             source,
         )
+    if not resolve:
+        return node
     return resolve_references(node, formulas or {}, text=text, source=source)
 
 

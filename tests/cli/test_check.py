@@ -198,8 +198,7 @@ def _stlplan() -> str:
     if beside.exists():
         return str(beside)
     found = shutil.which("stlplan")
-    if found is None:
-        pytest.skip("the stlplan console script is not installed")
+    assert found is not None, "the stlplan console script is not installed"
     return found
 
 

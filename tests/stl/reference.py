@@ -75,8 +75,8 @@ def steps(interval: tuple[float, float] | None, dt: float) -> tuple[int, float]:
     if interval is None:
         return 0, INF
     lo, hi = interval
-    a = int(round(lo / dt))
-    b = INF if math.isinf(hi) else int(round(hi / dt))
+    a = round(lo / dt)
+    b = INF if math.isinf(hi) else round(hi / dt)
     assert a <= b, f"bad interval {interval}"
     return a, b
 

@@ -89,10 +89,14 @@ def formulas(
     constants: bool = True,
     past: bool = True,
     signals: tuple[str, ...] = SIGNALS,
+    temporal_top: bool = False,
 ) -> tuple:
-    """Random formulas over every operator (reference tuples)."""
+    """Random formulas over every operator (reference tuples); with `temporal_top` the
+    outermost operator is a temporal one."""
     leaf_weight = 2 if max_depth >= 3 else 3
     ops = ("leaf",) * leaf_weight + _BOOLEAN + _TEMPORAL
+    if temporal_top and max_depth > 0:
+        ops = _TEMPORAL
     op = "leaf" if max_depth == 0 else draw(st.sampled_from(ops))
     if not past and op in ("O", "H", "S"):
         op = {"O": "F", "H": "G", "S": "U"}[op]
@@ -119,9 +123,17 @@ def formulas(
 # ----------------------------------------------------------------------------- traces
 
 
+#: Values drawn often, so that samples tie with each other and with predicate thresholds.
+GRID = (-1.0, -0.5, 0.0, 0.2, 0.3, 0.5, 1.0, 1.5)
+
+
 def traces(n: int, signals: tuple[str, ...] = SIGNALS, lo: float = -2.0, hi: float = 2.0):
-    """A dict of float64 signals of length n with values in [lo, hi] (ties and edges welcome)."""
-    elements = st.floats(lo, hi, allow_nan=False, allow_infinity=False, width=64)
+    """A dict of float64 signals of length n with values in [lo, hi]; about half the samples
+    come from a small grid, so ties (between samples, and with thresholds) are common."""
+    elements = st.one_of(
+        st.floats(lo, hi, allow_nan=False, allow_infinity=False, width=64),
+        st.sampled_from([v for v in GRID if lo <= v <= hi]),
+    )
     return st.fixed_dictionaries(
         {name: hnp.arrays(np.float64, (n,), elements=elements) for name in signals}
     )
@@ -167,10 +179,11 @@ def scenarios(
     constants: bool = True,
     past: bool = True,
     dts: tuple[float, ...] = DTS,
+    temporal_top: bool = False,
 ) -> Scenario:
     """A random formula, its surface text (random aliases), a sample period and a trace."""
     dt = draw(st.sampled_from(dts))
-    node = draw(formulas(dt, max_depth, constants, past))
+    node = draw(formulas(dt, max_depth, constants, past, temporal_top=temporal_top))
     text = to_text(node, draw(st.randoms(use_true_random=False)))
     n = draw(st.integers(min_n, max_n))
     signals = draw(traces(n))

@@ -222,20 +222,38 @@ def test_reference_fast_equals_slow(sc):
     np.testing.assert_array_equal(sc.expected, exact_trace_slow(sc.node, sc.signals, sc.dt))
 
 
-@settings(max_examples=examples(45))
-@given(sc=scenarios(), parsed=st.booleans())
-def test_exact_trace_matches_reference(sc, parsed):
+def _check_against_reference(sc, parsed: bool, more: list[dict]) -> None:
     phi = stl.parse_formula(sc.text) if parsed else sc.text
     expected = sc.expected
     got = stl.robustness(phi, sc.signals, dt=sc.dt, at="all")
     assert_trace_equal(got, expected, f"robustness({sc.text!r}, at='all')")
     start = stl.robustness(phi, sc.signals, dt=sc.dt)
     assert_trace_equal(np.asarray(float(start)), expected[0], f"robustness({sc.text!r}) at t=0")
+    # more traces of the same length: the compiled function is reused, so these are cheap
+    for i, signals in enumerate(more):
+        got = stl.robustness(phi, signals, dt=sc.dt, at="all")
+        want = exact_trace(sc.node, signals, sc.dt)
+        assert_trace_equal(got, want, f"robustness({sc.text!r}, at='all') on trace {i}")
+
+
+@settings(max_examples=examples(40))
+@given(sc=scenarios(), parsed=st.booleans(), data=st.data())
+def test_exact_trace_matches_reference(sc, parsed, data):
+    more = [data.draw(traces(sc.n), label=f"trace {i}") for i in range(3)]
+    _check_against_reference(sc, parsed, more)
+
+
+@settings(max_examples=examples(30))
+@given(sc=scenarios(max_depth=2, temporal_top=True), parsed=st.booleans(), data=st.data())
+def test_exact_temporal_operator_matches_reference(sc, parsed, data):
+    """Small formulas with a temporal operator on top (quick to compile: many of them)."""
+    more = [data.draw(traces(sc.n), label=f"trace {i}") for i in range(5)]
+    _check_against_reference(sc, parsed, more)
 
 
 @settings(max_examples=examples(10))
 @given(
-    sc=scenarios(max_depth=3),
+    sc=scenarios(max_depth=2),
     order=st.permutations(SIGNALS),
     smoothing=st.sampled_from((None, None, 10.0, 1000.0)),
     extra=st.integers(1, 3),

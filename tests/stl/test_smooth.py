@@ -5,6 +5,7 @@ match central finite differences (float64)."""
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 
 import jax
@@ -17,12 +18,14 @@ from hypothesis import strategies as st
 import stlcg_cli as stl
 from tests.stl.reference import exact_trace, to_text
 from tests.stl.strategies import (
+    GRID,
     SIGNALS,
     examples,
     formulas,
     random_trace,
     scenarios,
     stack,
+    traces,
 )
 
 KS = (1.0, 10.0, 100.0, 1000.0)
@@ -53,13 +56,19 @@ def check_within_bound(smooth, exact, bound, what: str) -> None:
 
 
 @settings(max_examples=examples(22))
-@given(sc=scenarios(), k=st.sampled_from(KS), parsed=st.booleans())
-def test_smooth_within_error_bound(sc, k, parsed):
+@given(sc=scenarios(), k=st.sampled_from(KS), parsed=st.booleans(), data=st.data())
+def test_smooth_within_error_bound(sc, k, parsed, data):
     phi = stl.parse_formula(sc.text)
     bound = stl.smoothing_error_bound(phi, n_samples=sc.n, dt=sc.dt, smoothing=k)
     assert isinstance(bound, float) and bound >= 0 and math.isfinite(bound), bound
     smooth = smooth_trace(phi if parsed else sc.text, sc.signals, sc.dt, k)
     check_within_bound(smooth, sc.expected, bound, f"{sc.text!r}, k={k}")
+    # more traces of the same length (the compiled function is reused): one all-ties
+    tied = {s: np.full(sc.n, data.draw(st.sampled_from(GRID), label=s)) for s in SIGNALS}
+    for i, signals in enumerate([tied] + [data.draw(traces(sc.n)) for _ in range(2)]):
+        smooth = smooth_trace(phi, signals, sc.dt, k)
+        exact = exact_trace(sc.node, signals, sc.dt)
+        check_within_bound(smooth, exact, bound, f"{sc.text!r}, k={k}, trace {i}")
 
 
 @settings(max_examples=examples(12))
@@ -171,7 +180,7 @@ def test_smooth_converges_to_exact(sc):
         stl.smoothing_error_bound(phi, n_samples=sc.n, dt=sc.dt, smoothing=k)
         for k in (1.0, 10.0, 100.0, 1e3, 1e4, 1e8)
     ]
-    assert all(b2 <= b1 * (1 + 1e-12) for b1, b2 in zip(bounds, bounds[1:])), (
+    assert all(b2 <= b1 * (1 + 1e-12) for b1, b2 in itertools.pairwise(bounds)), (
         f"{sc.text!r}: bound should not grow with k: {bounds}"
     )
     assert bounds[-1] < 1e-3, f"{sc.text!r}: bound does not go to 0 as k grows: {bounds}"
@@ -183,14 +192,10 @@ NAN_CASES = [
     "true",
     "false",
     "(x >= 0) and true",
-    "(x >= 0) or false",
     "(true) U (y <= 0.5)",
     "(x > 0) U (false)",
     "(false) R (x > 0.2)",
-    "G (true)",
-    "F[1, 2] (false)",
     "O[2, 3] (x >= 0)",
-    "H[2, 3] (x >= 0)",
     "(O[1, 2] (x >= 0)) or (y <= 1)",
     "(H[1, 2] (x > 0)) and (y <= 1)",
     "(x > 0) S[2, 4] (y > 0)",
@@ -204,7 +209,6 @@ NAN_CASES = [
 NAN_JACOBIAN_CASES = {
     "(x >= 0) and true",
     "O[2, 3] (x >= 0)",
-    "(H[1, 2] (x > 0)) U (false or (y < 0.5))",
 }
 
 

@@ -1,0 +1,166 @@
+"""`stlplan simulate MISSION`: run the design under given exogenous parameters."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from ..errors import SpecError
+from .exits import OK, VIOLATED, handle_errors
+
+
+def parse_assignments(items: list[str]) -> dict[str, float]:
+    """``NAME=VALUE`` strings to a dict; SpecError for malformed ones."""
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise SpecError(f"--chi expects NAME=VALUE, got {item!r}")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise SpecError(f"--chi {item!r}: {value!r} is not a number") from None
+        if not math.isfinite(out[name.strip()]):
+            raise SpecError(f"--chi {item!r}: the value must be finite")
+    return out
+
+
+def read_chi_file(path: Path) -> list[dict[str, object]]:
+    """A JSON list of objects mapping exogenous names to values."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SpecError(f"no such chi file: {path}") from None
+    except json.JSONDecodeError as err:
+        raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
+    if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
+        raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "
+                        '[{"px": 11.0, "vy": -0.5}]')
+    return data
+
+
+@handle_errors
+def simulate(
+    mission_file: Annotated[Path, typer.Argument(metavar="MISSION", help="Mission YAML file.")],
+    chi: Annotated[list[str] | None, typer.Option("--chi", help="NAME=VALUE for an exogenous "
+                   "parameter (repeatable); others stay nominal.")] = None,
+    chi_file: Annotated[Path | None, typer.Option("--chi-file", help="JSON list of objects "
+                        "of exogenous values, simulated as one batch.")] = None,
+    output: Annotated[Path | None, typer.Option("--output", "-o", help="Write the trajectories:"
+                      " .csv for one chi, .json for any number.")] = None,
+    allow_outside: Annotated[bool, typer.Option("--allow-outside", help="Accept values "
+                             "outside their boxes.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Simulate the mission's design; report the exact robustness of the spec and formulas.
+
+    Exit 0 if every simulated chi satisfies the spec, 1 otherwise.
+    """
+    from ..mission.loader import load_mission
+    from ..mission.spaces import chi_from_values, exogenous_space
+    from .jaxsetup import init_jax
+
+    mission = load_mission(mission_file)
+    init_jax(x64=True)
+    from ..mission.simulate import initial_theta, simulate, table_names
+
+    space = exogenous_space(mission)
+    overrides = parse_assignments(chi or [])
+    rows = read_chi_file(chi_file) if chi_file else [{}]
+    chis = np.stack([
+        chi_from_values(space, {**row, **overrides}, allow_outside=allow_outside,
+                        where=f"{chi_file}[{i}]" if chi_file else "--chi")
+        for i, row in enumerate(rows)
+    ])
+    if output is not None and output.suffix.lower() not in (".csv", ".json"):
+        raise SpecError(f"--output must end in .csv or .json, got {output}")
+    if output is not None and output.suffix.lower() == ".csv" and len(chis) != 1:
+        raise SpecError(f"a CSV holds one trajectory but {len(chis)} chi were given; "
+                        "write .json instead")
+    theta = initial_theta(mission)
+    result = simulate(mission, theta, chis)
+    runs = _runs(mission, space, chis, result, table_names(mission))
+    if output is not None:
+        from ..io import dumps, write_atomic
+
+        if output.suffix.lower() == ".csv":
+            write_atomic(output, _csv(runs[0]))
+        else:
+            write_atomic(output, dumps({"mission": mission.name, "source": mission.source,
+                                        "dt": mission.dt, "runs": runs}))
+    summary = [{**{k: r[k] for k in ("robustness", "formulas", "satisfied", "effort")},
+                "chi": _compact(r["chi"])} for r in runs]
+    if as_json:
+        from ..io import dumps
+
+        print(dumps({"mission": mission.name, "runs": summary}), end="")
+    else:
+        for i, r in enumerate(summary):
+            verdict = "satisfied" if r["satisfied"] else "violated"
+            print(f"run {i}: robustness {_show(r['robustness'])} ({verdict}), "
+                  f"effort {r['effort']:.6g}")
+            for name, value in r["formulas"].items():
+                print(f"  {_show(value):>12}  {name}")
+    raise typer.Exit(OK if all(r["satisfied"] for r in runs) else VIOLATED)
+
+
+def _compact(chi: dict[str, object]) -> dict[str, object]:
+    """Disturbance channels that are constant over the steps shown as one number."""
+    out: dict[str, object] = {}
+    for key, value in chi.items():
+        if isinstance(value, list) and value and all(v == value[0] for v in value):
+            out[key] = value[0]
+        else:
+            out[key] = value
+    return out
+
+
+def _show(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.6g}"
+
+
+def _runs(mission, space, chis, result, names) -> list[dict]:
+    model = mission.model
+    head = len(space.state_index) + len(space.param_names)
+    channels = space.components()[head:]
+    runs = []
+    for b, chi in enumerate(chis):
+        values: dict[str, object] = {n: float(chi[i]) for i, n in enumerate(space.names[:head])}
+        if channels:
+            block = chi[head:].reshape(mission.steps, len(channels))
+            for j, c in enumerate(channels):
+                values[c] = block[:, j].tolist()
+        table = result["table"][b]
+        rho = float(result["robustness"][b])
+        runs.append({
+            "chi": values,
+            "robustness": rho if math.isfinite(rho) else None,
+            "satisfied": bool(rho > 0),
+            "formulas": {n: float(v) if math.isfinite(v) else None
+                         for n, v in zip(mission.formulas, result["formulas"][b])},
+            "effort": float(result["effort"][b]),
+            "time": table[:, names.index("t")].tolist(),
+            "states": {s: result["states"][b][:, i].tolist() for i, s in enumerate(model.states)},
+            "inputs": {u: result["inputs"][b][:, i].tolist() for i, u in enumerate(model.inputs)},
+            "signals": {s: table[:, names.index(s)].tolist() for s in mission.signals},
+        })
+    return runs
+
+
+def _csv(run: dict) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    columns = [("t", run["time"])]
+    for group in ("states", "inputs", "signals"):
+        columns.extend(run[group].items())
+    writer.writerow([c for c, _ in columns])
+    for i in range(len(run["time"])):
+        writer.writerow([repr(float(values[i])) for _, values in columns])
+    return buf.getvalue()

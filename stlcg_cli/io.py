@@ -1,0 +1,63 @@
+"""Writing output files atomically, and JSON without NaN or Infinity."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def write_atomic(path: str | Path, data: str) -> None:
+    """Write text to ``path`` via a temporary file in the same folder and a rename.
+
+    A crash or Ctrl-C leaves either the old file or the new one, never half of one.
+    """
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def finite_or_none(value: float) -> float | None:
+    """A float for JSON, or None for NaN and +-inf."""
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def jsonable(value: Any) -> Any:
+    """Plain JSON data from nested dicts, lists, NumPy arrays and scalars; non-finite -> None."""
+    if isinstance(value, dict):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return finite_or_none(value)
+    if hasattr(value, "__array__"):
+        return jsonable(np.asarray(value))
+    return value
+
+
+def dumps(value: Any) -> str:
+    """JSON text; raises if anything non-finite slipped through."""
+    return json.dumps(jsonable(value), indent=2, allow_nan=False) + "\n"

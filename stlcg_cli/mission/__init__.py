@@ -1,0 +1,1 @@
+"""Mission files: the validated problem description and its simulation."""

@@ -1,0 +1,186 @@
+"""Simulate a mission's design under exogenous parameters, and score it with the spec.
+
+``rollout_fn(mission)`` returns one jit/vmap/grad-able function (theta, chi) -> Rollout; the
+time loop is a single ``lax.scan``. ``robustness_fn`` composes it with the compiled spec.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..stl import ast
+from ..stl.compile import compile_formula
+from ..stl.expressions import compile_expression
+from .model import Mission
+from .spaces import ExogenousSpace, Theta, design_space, exogenous_space, split_chi
+
+
+class Rollout(NamedTuple):
+    """One simulated trajectory: T + 1 samples of states, inputs and the signal table."""
+
+    states: jax.Array  # (T + 1, n)
+    inputs: jax.Array  # (T + 1, m): u_k, the last one the control law at x_T
+    table: jax.Array  # (T + 1, len(table_names(mission)))
+
+
+def table_names(mission: Mission) -> list[str]:
+    """Columns of the signal table: states, inputs, t, then the declared signals."""
+    model = mission.model
+    return [*model.states, *model.inputs, "t", *mission.signals]
+
+
+def _reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str):
+    """Static (index, index, weight) arrays giving each step's reference from the knots."""
+    k = np.arange(steps + 1)
+    if interpolation == "linear":
+        i0 = np.minimum(k // knot_every, knots - 1)
+        i1 = np.minimum(i0 + 1, knots - 1)
+        frac = (k - i0 * knot_every) / knot_every
+        frac = np.where(i0 == i1, 0.0, frac)
+    else:
+        i0 = np.minimum(k // knot_every, knots - 1)
+        i1 = i0
+        frac = np.zeros(steps + 1)
+    return i0, i1, frac
+
+
+def _per_step(knot_values: jax.Array, lookup) -> jax.Array:
+    i0, i1, frac = lookup
+    w = jnp.asarray(frac, knot_values.dtype)[:, None]
+    return (1 - w) * knot_values[i0] + w * knot_values[i1]
+
+
+def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
+    """(theta, chi) -> Rollout for this mission; pure, jit/vmap/grad-able."""
+    model = mission.model
+    space = exogenous_space(mission)
+    design = design_space(mission)
+    d = mission.design
+    steps, dt = mission.steps, mission.dt
+    lookup = _reference_lookup(steps, design.knots, d.knot_every, d.interpolation)
+    names = table_names(mission)
+    index = {name: i for i, name in enumerate(names)}
+    signal_fns = [
+        compile_expression(expr, index, text=mission.signal_texts.get(name), source=mission.source)
+        for name, expr in mission.signals.items()
+    ]
+    tracking = d.kind == "tracking"
+
+    def rollout(theta: Theta, chi: jax.Array) -> Rollout:
+        x0, params, w = split_chi(mission, space, chi)
+        step = model.discretize(params, dt)
+        if tracking:
+            K = theta["K"]
+            u_ref = _per_step(theta["u_ref"], lookup)
+            x_ref = _per_step(theta["x_ref"], lookup)
+
+            def control(x: jax.Array, k: jax.Array) -> jax.Array:
+                return u_ref[k] - K @ (x - x_ref[k])
+        else:
+            u_plan = _per_step(theta["u"], lookup)
+
+            def control(x: jax.Array, k: jax.Array) -> jax.Array:
+                del x
+                return u_plan[k]
+
+        def body(x: jax.Array, k: jax.Array) -> tuple[jax.Array, tuple[jax.Array, jax.Array]]:
+            u = control(x, k)
+            return step(x, u, w[k]), (x, u)
+
+        x_last, (xs, us) = jax.lax.scan(body, x0, jnp.arange(steps))
+        u_last = control(x_last, jnp.asarray(steps))
+        states = jnp.concatenate([xs, x_last[None]], axis=0)
+        inputs = jnp.concatenate([us, u_last[None]], axis=0)
+        t = (jnp.arange(steps + 1) * dt).astype(states.dtype)[:, None]
+        base = jnp.concatenate([states, inputs, t], axis=1)
+        extra = [jnp.broadcast_to(f(base), (steps + 1,)) for f in signal_fns]
+        table = jnp.concatenate([base, *(e[:, None] for e in extra)], axis=1) if extra else base
+        return Rollout(states, inputs, table)
+
+    return rollout
+
+
+def effort(mission: Mission, rollout: Rollout) -> jax.Array:
+    """Total impulse dt * sum_{k < T} ||u_k||_1 (N s for force inputs), feedback included."""
+    return mission.dt * jnp.sum(jnp.abs(rollout.inputs[:-1]))
+
+
+def formula_fn(
+    mission: Mission,
+    formula: ast.Formula | None = None,
+    *,
+    smoothing: float | None = None,
+    at: str = "start",
+) -> Callable[[jax.Array], jax.Array]:
+    """The compiled robustness of ``formula`` (the spec by default) on the signal table."""
+    return compile_formula(
+        mission.spec if formula is None else formula,
+        table_names(mission),
+        mission.dt,
+        smoothing=smoothing,
+        at=at,
+        text=mission.spec_text if formula is None else None,
+        source=mission.source,
+    )
+
+
+def robustness_fn(
+    mission: Mission, *, smoothing: float | None = None
+) -> Callable[[Theta, jax.Array], jax.Array]:
+    """(theta, chi) -> robustness of the spec at t = 0 (exact, or smooth with k)."""
+    rollout = rollout_fn(mission)
+    rho = formula_fn(mission, smoothing=smoothing)
+    return lambda theta, chi: rho(rollout(theta, chi).table)
+
+
+def initial_theta(mission: Mission, dtype: object = None) -> Theta:
+    """The mission's initial design as JAX arrays."""
+    return {k: jnp.asarray(v, dtype) for k, v in design_space(mission).init.items()}
+
+
+def simulate(
+    mission: Mission, theta: Theta, chis: np.ndarray
+) -> dict[str, np.ndarray]:
+    """Simulate a batch of chi (shape (B, n_chi)) in one vmapped call.
+
+    Returns NumPy arrays: ``states`` (B, T+1, n), ``inputs`` (B, T+1, m), ``table``
+    (B, T+1, columns), ``robustness`` (B,) of the spec and ``formulas`` (B, n_formulas) of each
+    named formula, all exact, plus ``effort`` (B,).
+    """
+    rollout = rollout_fn(mission)
+    spec = formula_fn(mission)
+    named = [formula_fn(mission, f) for f in mission.formulas.values()]
+
+    def one(chi: jax.Array):
+        r = rollout(theta, chi)
+        rhos = jnp.stack([f(r.table) for f in named]) if named else jnp.zeros((0,), chi.dtype)
+        return r, spec(r.table), rhos, effort(mission, r)
+
+    dtype = next(iter(theta.values())).dtype
+    r, rho, rhos, eff = jax.jit(jax.vmap(one))(jnp.asarray(chis, dtype))
+    return {
+        "states": np.asarray(r.states),
+        "inputs": np.asarray(r.inputs),
+        "table": np.asarray(r.table),
+        "robustness": np.asarray(rho),
+        "formulas": np.asarray(rhos),
+        "effort": np.asarray(eff),
+    }
+
+
+__all__ = [
+    "ExogenousSpace",
+    "Rollout",
+    "effort",
+    "formula_fn",
+    "initial_theta",
+    "robustness_fn",
+    "rollout_fn",
+    "simulate",
+    "table_names",
+]
