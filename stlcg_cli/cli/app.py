@@ -7,8 +7,11 @@ import typer
 from .. import __version__
 from .check import check
 from .eval_cmd import eval_
+from .falsify_cmd import falsify
 from .models_cmd import models
+from .plan_cmd import plan
 from .simulate_cmd import simulate
+from .verify_cmd import verify
 
 app = typer.Typer(
     name="stlplan",
@@ -37,6 +40,9 @@ def _root(
 
 app.command("check")(check)
 app.command("eval")(eval_)
+app.command("plan")(plan)
+app.command("falsify")(falsify)
+app.command("verify")(verify)
 app.command("simulate")(simulate)
 app.command("models")(models)
 

@@ -48,7 +48,8 @@ def read_chi_file(path: Path) -> list[dict[str, object]]:
 
 @handle_errors
 def simulate(
-    mission_file: Annotated[Path, typer.Argument(metavar="MISSION", help="Mission YAML file.")],
+    mission_file: Annotated[Path, typer.Argument(metavar="MISSION_OR_PLAN", help="Mission "
+                            "YAML file, or a plan file (JSON) to replay its theta.")],
     chi: Annotated[list[str] | None, typer.Option("--chi", help="NAME=VALUE for an exogenous "
                    "parameter (repeatable); others stay nominal.")] = None,
     chi_file: Annotated[Path | None, typer.Option("--chi-file", help="JSON list of objects "
@@ -59,7 +60,7 @@ def simulate(
                              "outside their boxes.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
-    """Simulate the mission's design; report the exact robustness of the spec and formulas.
+    """Simulate a mission's initial design or a plan; report the exact robustness.
 
     Exit 0 if every simulated chi satisfies the spec, 1 otherwise.
     """
@@ -67,9 +68,20 @@ def simulate(
     from ..mission.spaces import chi_from_values, exogenous_space
     from .jaxsetup import init_jax
 
-    mission = load_mission(mission_file)
     init_jax(x64=True)
     from ..mission.simulate import initial_theta, simulate, table_names
+
+    if mission_file.suffix.lower() == ".json":
+        import jax.numpy as jnp
+
+        from ..planning.planfile import load_plan
+
+        loaded = load_plan(mission_file)
+        mission = loaded.mission
+        theta = {k: jnp.asarray(v) for k, v in loaded.theta.items()}
+    else:
+        mission = load_mission(mission_file)
+        theta = initial_theta(mission)
 
     space = exogenous_space(mission)
     overrides = parse_assignments(chi or [])
@@ -84,7 +96,6 @@ def simulate(
     if output is not None and output.suffix.lower() == ".csv" and len(chis) != 1:
         raise SpecError(f"a CSV holds one trajectory but {len(chis)} chi were given; "
                         "write .json instead")
-    theta = initial_theta(mission)
     result = simulate(mission, theta, chis)
     runs = _runs(mission, space, chis, result, table_names(mission))
     if output is not None:

@@ -70,10 +70,22 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         for name, expr in mission.signals.items()
     ]
     tracking = d.kind == "tracking"
+    fixed_steps: dict[object, object] = {}
+
+    def discretized(params: dict[str, jax.Array], dtype: object):
+        # Parameters outside chi are constants: discretise them once, eagerly (a matrix
+        # exponential compiled into every rollout would cost seconds of XLA compile time).
+        if space.param_names:
+            return model.discretize(params, dt)
+        if dtype not in fixed_steps:
+            with jax.ensure_compile_time_eval():
+                const = {k: jnp.asarray(v, dtype) for k, v in mission.params.items()}
+                fixed_steps[dtype] = model.discretize(const, dt)
+        return fixed_steps[dtype]
 
     def rollout(theta: Theta, chi: jax.Array) -> Rollout:
         x0, params, w = split_chi(mission, space, chi)
-        step = model.discretize(params, dt)
+        step = discretized(params, chi.dtype)
         if tracking:
             K = theta["K"]
             u_ref = _per_step(theta["u_ref"], lookup)

@@ -99,7 +99,7 @@ def _flip(combine: Callable[[Elems, Elems], Elems]) -> Callable[[Elems, Elems], 
 
 
 #: Rows at most this long are scanned directly; longer ones in blocks of about sqrt(length).
-_DIRECT = 64
+_DIRECT = 512
 
 
 def _scan_rows(elems: Elems, monoid: Monoid, reverse: bool) -> Elems:

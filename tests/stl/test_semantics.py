@@ -59,6 +59,7 @@ P_Z = ("pred", ("sig", "z"), ">=", ("num", 0.0))
 PHI_U = [-1.0, 2.0, 2.0, 2.0]  # phi violated only before t = 1
 PSI_U = [-1.0, -1.0, 1.0, -1.0]
 
+# fmt: off
 HAND = [
     # --- predicates and expressions
     ("x >= 0.5", ("pred", ("sig", "x"), ">=", ("num", 0.5)), 1.0,
@@ -176,6 +177,7 @@ HAND = [
     ("O[1, 1] (F[1, 2] (x >= 0))", ("O", (1.0, 1.0), ("F", (1.0, 2.0), P_X)), 1.0,
      _sig(x=[1, 3, 0.5, 4, 2]), [-INF, 3.0, 4.0, 4.0, 2.0]),
 ]
+# fmt: on
 
 HAND_IDS = [f"{i}:{case[0]}" for i, case in enumerate(HAND)]
 

@@ -87,6 +87,7 @@ def test_smooth_is_infinite_exactly_where_exact_is(sc, k):
 
 # long traces: error must not pile up step by step along the trace
 
+# fmt: off
 LONG = [
     ("(x >= 0) U (y <= 0)", ("U", None,
                              ("pred", ("sig", "x"), ">=", ("num", 0.0)),
@@ -110,6 +111,7 @@ LONG = [
                                             ("O", (0.0, 1.0),
                                              ("pred", ("sig", "y"), "<", ("num", 0.5)))))),
 ]
+# fmt: on
 LONG_N = 2000
 LONG_DT = 0.1
 

@@ -1,0 +1,77 @@
+"""`stlplan falsify PLAN`: search hard for exogenous parameters that break the plan."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .exits import OK, VIOLATED, handle_errors
+
+
+@handle_errors
+def falsify(
+    plan_file: Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON).")],
+    budget: Annotated[int, typer.Option(help="Sampled chi: box corners first, then a Latin "
+                                        "hypercube.")] = 512,
+    restarts: Annotated[int, typer.Option(help="Gradient-based local searches from the worst "
+                                          "samples.")] = 16,
+    iterations: Annotated[int, typer.Option(help="Steps of each local search.")] = 100,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 0,
+    output: Annotated[Path | None, typer.Option("--output", "-o", help="Write the report "
+                      "(JSON).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+) -> None:
+    """Find the chi that minimises the plan's exact robustness. Exit 1 if it is <= 0."""
+    from ..errors import SpecError
+
+    for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
+        if value < 1:
+            raise SpecError(f"--{name} must be at least 1, got {value}")
+    from .jaxsetup import init_jax
+
+    init_jax(x64=True)
+    import numpy as np
+
+    from ..planning.falsify import Falsifier, FalsifySettings
+    from ..planning.planfile import load_plan
+    from ..planning.problem import make_problem
+    from .verify_cmd import theta_arrays
+
+    loaded = load_plan(plan_file)
+    smoothing = float(loaded.document.get("settings", {}).get("smoothing", 1000.0))
+    problem = make_problem(loaded.mission, smoothing)
+    settings = FalsifySettings(budget=budget, restarts=restarts, iterations=iterations)
+    theta = theta_arrays(loaded.theta)
+    result = Falsifier(problem, settings)(theta, np.random.default_rng(seed))
+    formulas = problem.formulas_exact(theta, result.chi)
+    report = {
+        "plan": str(plan_file),
+        "mission": loaded.mission.name,
+        "worst_chi": dict(zip(problem.chi.names, result.chi.tolist())),
+        "rho_exact": result.rho,
+        "rho_smooth": result.rho_smooth,
+        "satisfied": result.rho > 0,
+        "formulas": dict(zip(loaded.mission.formulas, np.asarray(formulas).tolist())),
+        "evaluated": result.evaluated,
+        "seconds": result.seconds,
+        "settings": {"budget": budget, "restarts": restarts, "iterations": iterations,
+                     "seed": seed},
+    }
+    from ..io import dumps, write_atomic
+
+    if output is not None:
+        write_atomic(output, dumps(report))
+    if as_json:
+        print(dumps(report), end="")
+    else:
+        verdict = "no counterexample found" if result.rho > 0 else "COUNTEREXAMPLE found"
+        print(f"{verdict}: worst exact robustness {result.rho:.6g} "
+              f"({result.evaluated} chi evaluated in {result.seconds:.1f} s)")
+        for name, value in report["formulas"].items():
+            print(f"  {value:>12.6g}  {name}")
+        shown = list(report["worst_chi"].items())
+        print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
+              + (" ..." if len(shown) > 12 else ""))
+    raise typer.Exit(OK if result.rho > 0 else VIOLATED)

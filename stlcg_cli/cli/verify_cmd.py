@@ -1,0 +1,123 @@
+"""`stlplan verify PLAN`: exact robustness at nominal, at given chi and over random samples."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .exits import OK, VIOLATED, handle_errors
+
+
+def theta_arrays(theta):
+    import jax.numpy as jnp
+
+    return {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
+
+
+@handle_errors
+def verify(
+    plan_file: Annotated[Path, typer.Argument(metavar="PLAN", help="Plan file (JSON).")],
+    chi: Annotated[list[str] | None, typer.Option("--chi", help="NAME=VALUE to check as well "
+                   "(repeatable; the others nominal).")] = None,
+    samples: Annotated[int, typer.Option(help="Uniform random chi to check.")] = 1000,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 0,
+    allow_outside: Annotated[bool, typer.Option("--allow-outside", help="Accept --chi values "
+                             "outside their boxes.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+) -> None:
+    """Check the plan exactly. Exit 0 if every evaluated chi satisfies the spec, 1 if not."""
+    from ..errors import SpecError
+
+    if samples < 0:
+        raise SpecError(f"--samples must be >= 0, got {samples}")
+    from .jaxsetup import init_jax
+    from .simulate_cmd import parse_assignments
+
+    init_jax(x64=True)
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    from ..mission.simulate import formula_fn, rollout_fn, table_names
+    from ..mission.spaces import chi_from_values
+    from ..planning.planfile import load_plan
+    from ..planning.problem import make_problem, sample_uniform
+
+    loaded = load_plan(plan_file)
+    mission = loaded.mission
+    smoothing = float(loaded.document.get("settings", {}).get("smoothing", 1000.0))
+    problem = make_problem(mission, smoothing)
+    space = problem.chi
+    given = parse_assignments(chi or [])
+    checks = [("nominal", space.nominal)]
+    if given:
+        checks.append(("given", chi_from_values(space, given, allow_outside=allow_outside,
+                                                where="--chi")))
+    rng = np.random.default_rng(seed)
+    random_chis = sample_uniform(space, rng, samples)
+    theta = theta_arrays(loaded.theta)
+    exact = jax.jit(jax.vmap(problem.rho_exact, in_axes=(None, 0)))
+    smooth = jax.jit(jax.vmap(problem.rho_smooth, in_axes=(None, 0)))
+    named = jax.jit(jax.vmap(problem.formulas_exact, in_axes=(None, 0)))
+    fixed = jnp.asarray(np.stack([c for _, c in checks]))
+    fixed_rho = np.asarray(exact(theta, fixed))
+    fixed_smooth = np.asarray(smooth(theta, fixed))
+    fixed_named = np.asarray(named(theta, fixed))
+    report: dict = {"plan": str(plan_file), "mission": mission.name, "points": {}}
+    for i, (label, _) in enumerate(checks):
+        report["points"][label] = {
+            "rho_exact": float(fixed_rho[i]),
+            "rho_smooth": float(fixed_smooth[i]),
+            "smooth_minus_exact": float(fixed_smooth[i] - fixed_rho[i]),
+            "satisfied": bool(fixed_rho[i] > 0),
+            "formulas": dict(zip(mission.formulas, fixed_named[i].tolist())),
+        }
+    ok = bool(np.all(fixed_rho > 0))
+    if samples:
+        rho = np.asarray(exact(theta, jnp.asarray(random_chis)))
+        worst = int(np.argmin(rho))
+        wchi = random_chis[worst]
+        rollout = rollout_fn(mission)
+        trace = formula_fn(mission, at="all")(rollout(theta, jnp.asarray(wchi)).table)
+        closest = int(np.argmin(np.asarray(trace)))
+        report["samples"] = {
+            "count": samples,
+            "seed": seed,
+            "min": float(rho.min()),
+            "mean": float(rho.mean()),
+            "fraction_satisfied": float(np.mean(rho > 0)),
+            "worst_index": worst,
+            "worst_chi": dict(zip(space.names, wchi.tolist())),
+            "worst_formulas": dict(zip(mission.formulas, np.asarray(
+                named(theta, jnp.asarray(wchi[None])))[0].tolist())),
+            "closest_time": closest * mission.dt,
+            "closest_time_note": "time at which the spec's robustness trace is lowest on "
+                                 "the worst sample",
+        }
+        ok = ok and bool(np.all(rho > 0))
+        del table_names
+    report["satisfied"] = ok
+    from ..io import dumps
+
+    if as_json:
+        print(dumps(report), end="")
+    else:
+        for label, point in report["points"].items():
+            verdict = "satisfied" if point["satisfied"] else "VIOLATED"
+            print(f"{label}: exact robustness {point['rho_exact']:.6g} ({verdict}), smooth "
+                  f"{point['rho_smooth']:.6g}")
+            for name, value in point["formulas"].items():
+                print(f"  {value:>12.6g}  {name}")
+        if samples:
+            s = report["samples"]
+            print(f"{s['count']} random chi: min {s['min']:.6g}, mean {s['mean']:.6g}, "
+                  f"{100 * s['fraction_satisfied']:.1f}% satisfied; worst is sample "
+                  f"{s['worst_index']}, closest to failing at t = {s['closest_time']:g} s")
+    raise typer.Exit(OK if ok else VIOLATED)
+
+
+def _finite(x: float) -> bool:
+    return math.isfinite(x)

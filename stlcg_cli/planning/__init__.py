@@ -1,0 +1,1 @@
+"""Robust planning: the counterexample-guided loop, its baselines and the falsifier."""

@@ -1,0 +1,86 @@
+"""The inner optimiser over theta: projected Adam in one jitted ``lax.scan``.
+
+The loss over the example set is one vmapped evaluation; the example set is a fixed-size
+buffer with a mask, so adding counterexamples never changes a shape and never recompiles.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+
+from ..mission.spaces import Theta
+from .problem import Problem
+
+OBJECTIVES = ("mean", "soft-worst")
+
+
+class ThetaResult(NamedTuple):
+    theta: Theta  # the best iterate (lowest loss) seen
+    loss: jax.Array  # its loss
+    losses: jax.Array  # the loss at every iteration
+
+
+def example_loss(
+    problem: Problem, objective: str, temperature: float
+) -> Callable[[Theta, jax.Array, jax.Array], jax.Array]:
+    """Loss of theta over a masked buffer of examples: the mean of J, or a soft worst case
+    (1/beta) log mean exp(beta J) that weighs the hardest examples most."""
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    costs = jax.vmap(problem.cost, in_axes=(None, 0))
+
+    def loss(theta: Theta, examples: jax.Array, mask: jax.Array) -> jax.Array:
+        J = costs(theta, examples)
+        weight = mask.astype(J.dtype)
+        count = jnp.maximum(weight.sum(), 1.0)
+        if objective == "mean":
+            return jnp.sum(jnp.where(mask, J, 0.0)) / count
+        scaled = jnp.where(mask, temperature * J, -jnp.inf)
+        return (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
+
+    return loss
+
+
+def make_theta_optimizer(
+    problem: Problem,
+    *,
+    iterations: int,
+    learning_rate: float,
+    objective: str = "mean",
+    temperature: float = 10.0,
+) -> Callable[[Theta, jax.Array, jax.Array], ThetaResult]:
+    """A jitted (theta0, examples, mask) -> ThetaResult minimising the example loss in the box."""
+    loss = example_loss(problem, objective, temperature)
+    lower, upper = problem.theta_bounds()
+    schedule = optax.cosine_decay_schedule(learning_rate, iterations, alpha=0.05)
+    optimizer = optax.adam(schedule)
+    value_and_grad = jax.value_and_grad(loss)
+
+    def run(theta0: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
+        state = optimizer.init(theta0)
+        init_loss = loss(theta0, examples, mask)
+
+        def step(carry, _):
+            theta, opt_state, best, best_loss = carry
+            value, grad = value_and_grad(theta, examples, mask)
+            grad = jax.tree.map(lambda g: jnp.where(jnp.isfinite(g), g, 0.0), grad)
+            improved = value < best_loss
+            best = jax.tree.map(lambda b, t: jnp.where(improved, t, b), best, theta)
+            best_loss = jnp.where(improved, value, best_loss)
+            updates, opt_state = optimizer.update(grad, opt_state, theta)
+            theta = optax.apply_updates(theta, updates)
+            theta = jax.tree.map(jnp.clip, theta, lower, upper)
+            return (theta, opt_state, best, best_loss), value
+
+        carry = (theta0, state, theta0, init_loss)
+        (theta, _, best, best_loss), losses = jax.lax.scan(step, carry, None, length=iterations)
+        last = loss(theta, examples, mask)
+        final = jax.tree.map(lambda b, t: jnp.where(last < best_loss, t, b), best, theta)
+        return ThetaResult(final, jnp.minimum(last, best_loss), losses)
+
+    return jax.jit(run)

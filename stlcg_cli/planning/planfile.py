@@ -1,0 +1,159 @@
+"""Plan files: the JSON record of a planning run, and reading one back with validation.
+
+A plan embeds its mission (YAML text plus sha256), so it can be replayed, falsified and
+verified on its own. JSON has no NaN or Infinity: such values are written as null, with the
+reason beside them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..errors import SpecError
+from ..io import dumps
+from ..mission.loader import parse_mission
+from ..mission.model import Mission
+from ..mission.spaces import design_space, exogenous_space
+from .planner import PlanResult, settings_dict
+
+SCHEMA_VERSION = 1
+
+
+def mission_digest(text: str) -> str:
+    """sha256 of the mission's YAML text."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _number(x: float) -> dict[str, Any] | float:
+    return float(x) if math.isfinite(x) else None
+
+
+def _chi_dict(names: tuple[str, ...], chi: np.ndarray) -> dict[str, float]:
+    return {n: float(v) for n, v in zip(names, chi)}
+
+
+def plan_document(result: PlanResult) -> dict[str, Any]:
+    """The plan file's content (plain JSON data)."""
+    mission = result.mission
+    space = exogenous_space(mission)
+    worst = result.worst
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "tool": {"name": "stlplan", "version": __version__},
+        "mission": {
+            "name": mission.name,
+            "source": mission.source,
+            "sha256": mission_digest(mission.text),
+            "text": mission.text,
+        },
+        "method": result.settings.method,
+        "settings": settings_dict(result.settings),
+        "seed": result.seed,
+        "status": result.status,
+        "theta": {k: np.asarray(v).tolist() for k, v in result.theta.items()},
+        "examples": {
+            "names": list(space.names),
+            "values": result.examples.tolist(),
+            "counterexample": result.counterexample.tolist(),
+        },
+        "history": [
+            {
+                "round": h.round,
+                "objective": _number(h.objective),
+                "examples": h.examples,
+                "worst_chi": h.worst_chi.tolist(),
+                "worst_rho_exact": _number(h.worst_rho),
+                "worst_rho_smooth": _number(h.worst_rho_smooth),
+                "seconds": h.seconds,
+            }
+            for h in result.history
+        ],
+        "worst_case": {
+            "chi": _chi_dict(space.names, worst.chi),
+            "rho_exact": _number(worst.rho),
+            "rho_smooth": _number(worst.rho_smooth),
+            "formulas": {n: _number(v) for n, v in zip(mission.formulas, result.worst_formulas)},
+            "evaluated": worst.evaluated,
+            "note": None if math.isfinite(worst.rho) else f"robustness is {worst.rho}",
+        },
+        "nominal": {"rho_exact": _number(result.rho_nominal), "effort": result.effort_nominal},
+        "timings": {
+            "compile_s": result.compile_seconds,
+            "optimise_s": result.optimise_seconds,
+            "total_s": result.total_seconds,
+        },
+        "notes": result.notes,
+    }
+
+
+def write_plan(result: PlanResult, path: str | Path) -> None:
+    """Write the plan file atomically."""
+    from ..io import write_atomic
+
+    write_atomic(path, dumps(plan_document(result)))
+
+
+@dataclass(frozen=True)
+class LoadedPlan:
+    """A plan file read back: its mission, theta and the whole document."""
+
+    mission: Mission
+    theta: dict[str, np.ndarray]
+    document: dict[str, Any]
+    source: str
+
+
+def load_plan(path: str | Path) -> LoadedPlan:
+    """Read and check a plan file; SpecError (exit 2) for anything corrupt or inconsistent."""
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError(f"no such plan file: {source}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SpecError(f"cannot read plan file {source}: {err}") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise SpecError(f"{source}:{err.lineno}:{err.colno}: not a valid plan file (bad or "
+                        f"truncated JSON: {err.msg})") from None
+    if not isinstance(doc, dict) or "schema_version" not in doc:
+        raise SpecError(f"{source}: not a stlplan plan file (no schema_version)")
+    if doc["schema_version"] != SCHEMA_VERSION:
+        raise SpecError(f"{source}: plan schema version {doc['schema_version']!r} is not "
+                        f"supported (this stlplan reads version {SCHEMA_VERSION})")
+    try:
+        embedded = doc["mission"]["text"]
+        digest = doc["mission"]["sha256"]
+        theta_doc = doc["theta"]
+    except (KeyError, TypeError):
+        raise SpecError(f"{source}: the plan file lacks its mission or theta") from None
+    if not isinstance(embedded, str) or mission_digest(embedded) != digest:
+        raise SpecError(f"{source}: the embedded mission does not match its sha256; the plan "
+                        "file was edited or corrupted")
+    mission = parse_mission(embedded, f"{source} (embedded mission)")
+    space = design_space(mission)
+    theta: dict[str, np.ndarray] = {}
+    if not isinstance(theta_doc, dict) or set(theta_doc) != set(space.init):
+        raise SpecError(f"{source}: theta must hold exactly {', '.join(space.init)}")
+    for key, expected in space.init.items():
+        try:
+            value = np.asarray(theta_doc[key], dtype=float)
+        except (TypeError, ValueError):
+            raise SpecError(f"{source}: theta['{key}'] is not an array of numbers") from None
+        if value.shape != expected.shape:
+            raise SpecError(f"{source}: theta['{key}'] has shape {value.shape}, the mission "
+                            f"needs {expected.shape}")
+        if not np.all(np.isfinite(value)):
+            raise SpecError(f"{source}: theta['{key}'] holds non-finite values")
+        theta[key] = value
+    return LoadedPlan(mission, theta, doc, source)

@@ -1,0 +1,250 @@
+"""The planners: counterexample-guided Gauss-Seidel (cg), domain randomisation (dr), nominal.
+
+cg (Algorithm 1 of the paper, with a strong adversary): start from N0 chi drawn uniformly in
+the box; each round optimise theta over all examples so far, then run the falsifier on that
+theta. Stop as soon as the worst case it finds has positive EXACT robustness (the plan holds
+against everything the adversary tried), otherwise add that chi and go on, for at most M
+rounds. A worst case that repeats within ``tolerance`` of the previous one while still
+violating the spec does not stop the loop: the paper stops there, but that is how its weak
+adversary declared failing plans converged.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import SpecError
+from ..mission.model import Mission
+from ..mission.simulate import initial_theta
+from ..mission.spaces import Theta
+from .falsify import Falsifier, FalsifyResult, FalsifySettings
+from .optimize import OBJECTIVES, make_theta_optimizer
+from .problem import make_problem, sample_uniform
+
+METHODS = ("cg", "dr", "nominal")
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Every setting of a planning run (the mission's ``planner:`` block, then flags)."""
+
+    method: str = "cg"
+    initial_examples: int = 8
+    max_rounds: int = 10
+    smoothing: float = 1000.0
+    tolerance: float = 0.1
+    inner_iterations: int = 500
+    learning_rate: float = 0.05
+    objective: str = "mean"
+    temperature: float = 10.0
+    dr_examples: int = 32
+    adversary_budget: int = 512
+    adversary_restarts: int = 16
+    adversary_iterations: int = 100
+
+    def falsify_settings(self) -> FalsifySettings:
+        return FalsifySettings(
+            budget=self.adversary_budget,
+            restarts=self.adversary_restarts,
+            iterations=self.adversary_iterations,
+        )
+
+
+_FROM_MISSION = {
+    "method": "method",
+    "initial_examples": "initial_examples",
+    "max_rounds": "max_rounds",
+    "smoothing": "smoothing",
+    "tolerance": "tolerance",
+    "inner_iterations": "inner_iterations",
+    "objective": "objective",
+    "dr_examples": "dr_examples",
+}
+
+
+def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -> PlannerSettings:
+    """Defaults, then the mission's planner block, then explicit overrides (None = unset)."""
+    values: dict[str, Any] = {}
+    for key, field_name in _FROM_MISSION.items():
+        if key in mission.planner:
+            values[field_name] = mission.planner[key]
+    if "adversary_iterations" in mission.planner:
+        values["adversary_iterations"] = mission.planner["adversary_iterations"]
+    for key, value in (overrides or {}).items():
+        if value is not None:
+            values[key] = value
+    settings = replace(PlannerSettings(), **values)
+    if settings.method not in METHODS:
+        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'"
+                        + (" (the mixed-integer baseline is not available yet)"
+                           if settings.method == "mip" else ""))
+    if settings.objective not in OBJECTIVES:
+        raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
+                        f"got '{settings.objective}'")
+    for name in ("initial_examples", "max_rounds", "inner_iterations", "dr_examples",
+                 "adversary_budget", "adversary_restarts", "adversary_iterations"):
+        if int(getattr(settings, name)) < 1:
+            raise SpecError(f"{name} must be at least 1, got {getattr(settings, name)}")
+    if not settings.smoothing > 0:
+        raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
+    return settings
+
+
+@dataclass
+class Round:
+    """What one round of the loop did."""
+
+    round: int
+    objective: float
+    worst_chi: np.ndarray
+    worst_rho: float
+    worst_rho_smooth: float
+    examples: int
+    seconds: float
+
+
+@dataclass
+class PlanResult:
+    """The outcome of a planning run (serialised by ``planfile``)."""
+
+    mission: Mission
+    settings: PlannerSettings
+    seed: int
+    theta: Theta
+    examples: np.ndarray
+    counterexample: np.ndarray  # bool per example
+    history: list[Round]
+    worst: FalsifyResult
+    worst_formulas: np.ndarray
+    effort_nominal: float
+    rho_nominal: float
+    compile_seconds: float
+    optimise_seconds: float
+    total_seconds: float
+    status: str  # "robust" (worst case found satisfies the spec) | "not-robust" | "failed"
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def succeeded(self) -> bool:
+        return self.status == "robust"
+
+
+ProgressFn = Callable[[Round], None]
+
+
+def plan(
+    mission: Mission,
+    settings: PlannerSettings,
+    seed: int = 0,
+    progress: ProgressFn | None = None,
+) -> PlanResult:
+    """Run the chosen method on the mission; see the module docstring."""
+    start = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    problem = make_problem(mission, settings.smoothing)
+    space = problem.chi
+    dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    theta = initial_theta(mission, dtype)
+
+    if settings.method == "cg":
+        first = sample_uniform(space, rng, settings.initial_examples)
+        capacity = settings.initial_examples + settings.max_rounds
+        rounds = settings.max_rounds
+    elif settings.method == "dr":
+        first = sample_uniform(space, rng, settings.dr_examples)
+        capacity, rounds = settings.dr_examples, 1
+    else:
+        first = space.nominal[None]
+        capacity, rounds = 1, 1
+    buffer = np.zeros((capacity, space.size))
+    buffer[: len(first)] = first
+    count = len(first)
+    counterexample = np.zeros(capacity, bool)
+
+    optimizer = make_theta_optimizer(
+        problem,
+        iterations=settings.inner_iterations,
+        learning_rate=settings.learning_rate,
+        objective=settings.objective,
+        temperature=settings.temperature,
+    )
+    falsifier = Falsifier(problem, settings.falsify_settings())
+
+    compile_start = time.perf_counter()
+    mask0 = jnp.asarray(np.arange(capacity) < count)
+    examples0 = jnp.asarray(buffer, dtype)
+    optimizer = optimizer.lower(theta, examples0, mask0).compile()
+    falsifier.warm_up(theta, rng_seed=seed)
+    compile_seconds = time.perf_counter() - compile_start
+
+    history: list[Round] = []
+    previous: np.ndarray | None = None
+    notes: list[str] = []
+    optimise_start = time.perf_counter()
+    worst: FalsifyResult | None = None
+    for r in range(1, rounds + 1):
+        round_start = time.perf_counter()
+        mask = jnp.asarray(np.arange(capacity) < count)
+        result = optimizer(theta, jnp.asarray(buffer, dtype), mask)
+        theta = result.theta
+        objective = float(result.loss)
+        if not math.isfinite(objective):
+            notes.append(f"round {r}: the objective is not finite")
+        extra = None if previous is None else previous[None]
+        worst = falsifier(theta, rng, extra)
+        entry = Round(r, objective, worst.chi, worst.rho, worst.rho_smooth, count,
+                      time.perf_counter() - round_start)
+        history.append(entry)
+        if progress is not None:
+            progress(entry)
+        if worst.rho > 0 or settings.method != "cg":
+            break
+        if previous is not None and np.linalg.norm(worst.chi - previous) <= settings.tolerance:
+            notes.append(f"round {r}: the worst case repeated (within {settings.tolerance}) "
+                         "while still violating the spec; continuing")
+        previous = worst.chi
+        if count < capacity:
+            buffer[count] = worst.chi
+            counterexample[count] = True
+            count += 1
+    optimise_seconds = time.perf_counter() - optimise_start
+    assert_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
+    nominal = jnp.asarray(space.nominal, dtype)
+    rho_nominal = float(problem.rho_exact(theta, nominal))
+    effort_nominal = float(problem.effort(theta, nominal))
+    worst_formulas = np.asarray(problem.formulas_exact(theta, jnp.asarray(worst.chi, dtype)))
+    if not assert_finite or not math.isfinite(worst.rho) and not math.isinf(worst.rho):
+        status = "failed"
+        notes.append("the plan has non-finite values")
+    else:
+        status = "robust" if worst.rho > 0 else "not-robust"
+    return PlanResult(
+        mission=mission,
+        settings=settings,
+        seed=seed,
+        theta={k: np.asarray(v) for k, v in theta.items()},
+        examples=buffer[:count].copy(),
+        counterexample=counterexample[:count].copy(),
+        history=history,
+        worst=worst,
+        worst_formulas=worst_formulas,
+        effort_nominal=effort_nominal,
+        rho_nominal=rho_nominal,
+        compile_seconds=compile_seconds,
+        optimise_seconds=optimise_seconds,
+        total_seconds=time.perf_counter() - start,
+        status=status,
+        notes=notes,
+    )
+
+
+def settings_dict(settings: PlannerSettings) -> dict[str, Any]:
+    return asdict(settings)

@@ -1,0 +1,139 @@
+"""The planners and the falsifier on a small mission where the answers are known."""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from stlcg_cli.mission.loader import parse_mission
+from stlcg_cli.planning.falsify import Falsifier, FalsifySettings
+from stlcg_cli.planning.planner import plan, settings_for
+from stlcg_cli.planning.problem import corners, latin_hypercube, make_problem
+
+# A kinematic point must end (and stay) within 0.3 of (1, 0) from any start in a box of
+# half-width 0.2; an open-loop plan cannot correct the start, so the best margin is about
+# 0.3 - 0.2 * sqrt(2) = 0.017. The nominal start sits at the box's edge (px = -0.2), so a plan
+# tuned to it ends 0.4 m off for px = +0.2 and is not robust. The margin is so thin that the
+# mean-over-examples objective oscillates between counterexamples here; the soft worst case
+# objective converges in three rounds.
+SMALL = """
+name: small-reach
+dynamics: {model: single-integrator}
+time: {horizon: 2.0, dt: 0.25}
+signals: {d: "norm(px - 1, py)"}
+spec: "F (G (d <= 0.3))"
+design:
+  kind: open-loop
+  input_bounds: {vx: [-1.5, 1.5], vy: [-1.5, 1.5]}
+  init: {u: [0.0, 0.0]}
+exogenous:
+  initial_state: {px: {lo: -0.2, hi: 0.2, nominal: -0.2}, py: [-0.2, 0.2]}
+planner: {initial_examples: 4, max_rounds: 6, smoothing: 200, inner_iterations: 300, objective: soft-worst}
+"""
+
+FAST_ADVERSARY = {"adversary_budget": 64, "adversary_restarts": 4, "adversary_iterations": 30}
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return parse_mission(SMALL, "small.yaml")
+
+
+@pytest.fixture(scope="module")
+def cg_result(mission):
+    return plan(mission, settings_for(mission, {"learning_rate": 0.05, **FAST_ADVERSARY}), 0)
+
+
+def test_cg_converges_to_a_robust_plan(mission, cg_result):
+    assert cg_result.status == "robust"
+    assert cg_result.worst.rho > 0
+    assert len(cg_result.history) <= 6
+    assert cg_result.history[-1].worst_rho == cg_result.worst.rho
+    # counterexamples were added for every round that ended violated
+    assert int(cg_result.counterexample.sum()) == len(cg_result.history) - 1
+
+
+def test_cg_plan_survives_an_independent_falsifier(mission, cg_result):
+    problem = make_problem(mission, 200.0)
+    judge = Falsifier(problem, FalsifySettings(budget=256, restarts=8, iterations=50))
+    theta = {k: jnp.asarray(v) for k, v in cg_result.theta.items()}
+    verdict = judge(theta, np.random.default_rng(123))
+    assert verdict.rho > 0
+    assert verdict.rho <= 0.3 - 0.2 * np.sqrt(2) + 1e-9  # cannot beat the geometric optimum
+
+
+def test_nominal_plan_is_not_robust(mission):
+    result = plan(mission, settings_for(mission, {"method": "nominal", **FAST_ADVERSARY}), 0)
+    assert result.status == "not-robust"
+    assert result.rho_nominal > 0.1  # the nominal start is served well
+    assert result.worst.rho < 0  # a corner is not
+    assert len(result.examples) == 1
+
+
+def test_dr_uses_its_examples_in_one_round(mission):
+    result = plan(mission, settings_for(mission, {"method": "dr", "dr_examples": 6,
+                                                  **FAST_ADVERSARY}), 1)
+    assert len(result.history) == 1
+    assert result.examples.shape == (6, 2)
+
+
+def test_falsifier_finds_a_planted_counterexample(mission):
+    # u = (1.05, 0.05) / 2 s carries p0 to p0 + (1.05, 0.05): only starts near the (0.2, 0.2)
+    # corner end farther than 0.3 from the goal; everything else satisfies the spec.
+    problem = make_problem(mission, 200.0)
+    theta = {"u": jnp.tile(jnp.asarray([1.05, 0.05]) / 2.0, (8, 1))}
+    nominal = float(problem.rho_exact(theta, jnp.asarray([0.0, 0.0])))
+    assert nominal > 0.2
+    for corner in ([-0.2, -0.2], [-0.2, 0.2], [0.2, -0.2]):
+        assert float(problem.rho_exact(theta, jnp.asarray(corner))) > 0
+    worst_possible = 0.3 - np.hypot(0.25, 0.25)
+    found = Falsifier(problem, FalsifySettings(budget=32, restarts=4, iterations=30))(
+        theta, np.random.default_rng(0))
+    assert found.rho == pytest.approx(worst_possible, abs=1e-9)  # the corner itself
+    np.testing.assert_allclose(found.chi, [0.2, 0.2])
+    # Without corners, a space-filling sample plus local search still climbs to it.
+    no_corners = FalsifySettings(budget=64, corner_limit=0, restarts=8, iterations=60)
+    found = Falsifier(problem, no_corners)(theta, np.random.default_rng(1))
+    assert found.rho < 0
+    np.testing.assert_allclose(found.chi, [0.2, 0.2], atol=0.02)
+    assert found.rho == pytest.approx(worst_possible, abs=0.01)
+
+
+def test_local_search_improves_on_its_start(mission):
+    problem = make_problem(mission, 200.0)
+    theta = {"u": jnp.tile(jnp.asarray([1.05, 0.05]) / 2.0, (8, 1))}
+    falsifier = Falsifier(problem, FalsifySettings(budget=1, corner_limit=0, restarts=1,
+                                                   iterations=80))
+    # The only sample is the nominal (-0.2, 0), which ends at distance |(-0.15, 0.05)|; the
+    # distance grows fastest towards -y... no: away from (-0.05, -0.05), i.e. to py = +0.2.
+    found = falsifier(theta, np.random.default_rng(0))
+    start = float(problem.rho_exact(theta, jnp.asarray([-0.2, 0.0])))
+    assert found.rho < start - 0.05
+    np.testing.assert_allclose(found.chi, [-0.2, 0.2], atol=0.01)
+    assert found.rho == pytest.approx(0.3 - np.hypot(0.15, 0.25), abs=0.005)
+
+
+def test_corner_and_space_filling_samples(mission):
+    space = make_problem(mission, 10.0).chi
+    rng = np.random.default_rng(0)
+    c = corners(space, rng, 16)
+    assert {tuple(r) for r in c} == {(-0.2, -0.2), (-0.2, 0.2), (0.2, -0.2), (0.2, 0.2)}
+    lhs = latin_hypercube(space, rng, 10)
+    assert lhs.shape == (10, 2)
+    assert np.all(lhs >= space.lower) and np.all(lhs <= space.upper)
+    for j in range(2):  # one sample per stratum in every dimension
+        strata = np.floor((lhs[:, j] - space.lower[j]) / (space.upper[j] - space.lower[j]) * 10)
+        assert sorted(strata.astype(int)) == list(range(10))
+
+
+def test_settings_precedence_and_validation(mission):
+    s = settings_for(mission)
+    assert (s.initial_examples, s.max_rounds, s.smoothing) == (4, 6, 200)
+    assert settings_for(mission, {"max_rounds": 2}).max_rounds == 2
+    from stlcg_cli.errors import SpecError
+
+    with pytest.raises(SpecError, match="method"):
+        settings_for(mission, {"method": "bogus"})
+    with pytest.raises(SpecError, match="at least 1"):
+        settings_for(mission, {"inner_iterations": 0})
