@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -41,7 +40,7 @@ def verify(
     import jax.numpy as jnp
     import numpy as np
 
-    from ..mission.simulate import formula_fn, rollout_fn, table_names
+    from ..mission.simulate import formula_fn, rollout_fn
     from ..mission.spaces import chi_from_values
     from ..planning.planfile import load_plan
     from ..planning.problem import make_problem, sample_uniform
@@ -98,7 +97,6 @@ def verify(
                                  "the worst sample",
         }
         ok = ok and bool(np.all(rho > 0))
-        del table_names
     report["satisfied"] = ok
     from ..io import dumps
 
@@ -117,7 +115,3 @@ def verify(
                   f"{100 * s['fraction_satisfied']:.1f}% satisfied; worst is sample "
                   f"{s['worst_index']}, closest to failing at t = {s['closest_time']:g} s")
     raise typer.Exit(OK if ok else VIOLATED)
-
-
-def _finite(x: float) -> bool:
-    return math.isfinite(x)

@@ -216,12 +216,12 @@ def plan(
             counterexample[count] = True
             count += 1
     optimise_seconds = time.perf_counter() - optimise_start
-    assert_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
+    theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     nominal = jnp.asarray(space.nominal, dtype)
     rho_nominal = float(problem.rho_exact(theta, nominal))
     effort_nominal = float(problem.effort(theta, nominal))
     worst_formulas = np.asarray(problem.formulas_exact(theta, jnp.asarray(worst.chi, dtype)))
-    if not assert_finite or not math.isfinite(worst.rho) and not math.isinf(worst.rho):
+    if not theta_finite or math.isnan(worst.rho):
         status = "failed"
         notes.append("the plan has non-finite values")
     else:

@@ -29,7 +29,9 @@ design:
   init: {u: [0.0, 0.0]}
 exogenous:
   initial_state: {px: {lo: -0.2, hi: 0.2, nominal: -0.2}, py: [-0.2, 0.2]}
-planner: {initial_examples: 4, max_rounds: 6, smoothing: 200, inner_iterations: 300, objective: soft-worst}
+planner:
+  {initial_examples: 4, max_rounds: 6, smoothing: 200, inner_iterations: 300,
+   objective: soft-worst}
 """
 
 FAST_ADVERSARY = {"adversary_budget": 64, "adversary_restarts": 4, "adversary_iterations": 30}
