@@ -7,6 +7,10 @@ against everything the adversary tried), otherwise add that chi and go on, for a
 rounds. A worst case that repeats within ``tolerance`` of the previous one while still
 violating the spec does not stop the loop: the paper stops there, but that is how its weak
 adversary declared failing plans converged.
+
+dr and nominal have a single round, but optimise it to convergence: warm-started passes of
+``inner_iterations`` until the loss improves by less than 0.1 %, at most ``max_rounds``
+passes, so that no baseline gets less optimisation than cg may spend.
 """
 
 from __future__ import annotations
@@ -193,7 +197,17 @@ def plan(
     for r in range(1, rounds + 1):
         round_start = time.perf_counter()
         mask = jnp.asarray(np.arange(capacity) < count)
-        result = optimizer(theta, jnp.asarray(buffer, dtype), mask)
+        examples = jnp.asarray(buffer, dtype)
+        result = optimizer(theta, examples, mask)
+        if settings.method != "cg":
+            # One round, optimised to convergence: warm-started passes until the loss stops
+            # improving, at most max_rounds of them (the most any cg run spends).
+            for _ in range(settings.max_rounds - 1):
+                again = optimizer(result.theta, examples, mask)
+                gain = float(result.loss) - float(again.loss)
+                result = again if gain > 0 else result
+                if gain < 1e-3 * max(1.0, abs(float(result.loss))):
+                    break
         theta = result.theta
         objective = float(result.loss)
         if not math.isfinite(objective):
