@@ -12,6 +12,23 @@ from typing import Any
 
 import numpy as np
 
+from .errors import SpecError
+
+
+def read_text_file(
+    path: str | Path, what: str, *, encoding: str = "utf-8", source: str | None = None
+) -> str:
+    """The text of a user's input file; SpecError (exit 2) naming ``what`` if unreadable."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding=encoding)
+    except FileNotFoundError:
+        raise SpecError(f"no such {what}: {path}", source=source) from None
+    except IsADirectoryError:
+        raise SpecError(f"{path} is a directory, not a {what}", source=source) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SpecError(f"cannot read {what} {path}: {err}", source=source) from None
+
 
 def write_atomic(path: str | Path, data: str) -> None:
     """Write text to ``path`` via a temporary file in the same folder and a rename.

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpecError
+from .io import read_text_file
 
 
 @dataclass(frozen=True)
@@ -33,12 +34,7 @@ def load_trace_csv(path: str | Path) -> Trace:
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(f"no such trace file: {source}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpecError(f"cannot read trace file {source}: {err}") from None
+    text = read_text_file(path, "trace file")
     rows = list(csv.reader(text.splitlines()))
     lines = text.splitlines()
 

@@ -98,7 +98,7 @@ def test_missing_file(tmp_path):
 
 
 def test_directory_is_not_a_trace(tmp_path):
-    with pytest.raises(SpecError, match="cannot read trace file"):
+    with pytest.raises(SpecError, match="is a directory, not a trace file"):
         load_trace_csv(tmp_path)
 
 

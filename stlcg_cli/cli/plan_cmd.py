@@ -30,7 +30,8 @@ def plan(
                       "(default: MISSION-NAME.plan.json in the current folder).")] = None,
     method: Annotated[Method | None, typer.Option("--method", help="cg (counterexample-"
                       "guided, default), dr (domain randomisation) or nominal.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 0,
+    seed: Annotated[int | None, typer.Option("--seed", help="Random seed (default: the "
+                    "mission's planner.seed, else 0).")] = None,
     initial_examples: Annotated[int | None, typer.Option(help="N0 for cg.")] = None,
     max_rounds: Annotated[int | None, typer.Option(help="M for cg.")] = None,
     smoothing: Annotated[float | None, typer.Option(help="k of the smooth robustness.")] = None,
@@ -64,6 +65,8 @@ def plan(
         "dr_examples": dr_examples,
         "tolerance": tolerance,
     })
+    if seed is None:
+        seed = int(mission.planner.get("seed", 0))
     target = output or Path(f"{mission.name}.plan.json")
     rounds = settings.max_rounds if settings.method == "cg" else 1
     try:

@@ -34,10 +34,11 @@ def parse_assignments(items: list[str]) -> dict[str, float]:
 
 def read_chi_file(path: Path) -> list[dict[str, object]]:
     """A JSON list of objects mapping exogenous names to values."""
+    from ..io import read_text_file
+
+    text = read_text_file(path, "chi file")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SpecError(f"no such chi file: {path}") from None
+        data = json.loads(text)
     except json.JSONDecodeError as err:
         raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import SpecError
+from ..io import read_text_file
 from ..stl import ast
 from ..stl.parser import parse_formula
 
@@ -13,12 +13,7 @@ def read_spec(argument: str) -> tuple[str, str | None]:
     """The spec text and its source file (None for a literal) from a CLI argument."""
     if argument.startswith("@"):
         path = Path(argument[1:])
-        try:
-            return path.read_text(encoding="utf-8"), str(path)
-        except FileNotFoundError:
-            raise SpecError(f"no such spec file: {path}") from None
-        except (OSError, UnicodeDecodeError) as err:
-            raise SpecError(f"cannot read spec file {path}: {err}") from None
+        return read_text_file(path, "spec file"), str(path)
     return argument, None
 
 

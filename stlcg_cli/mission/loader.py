@@ -80,15 +80,9 @@ _MISPLACED = {
 
 def load_mission(path: str | Path) -> Mission:
     """Read and validate a mission file; SpecError (file, line, column) for any problem."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise SpecError(f"no such mission file: {path}", source=str(path)) from None
-    except IsADirectoryError:
-        raise SpecError(f"{path} is a directory, not a mission file", source=str(path)) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpecError(f"cannot read mission file {path}: {err}", source=str(path)) from None
+    from ..io import read_text_file
+
+    text = read_text_file(path, "mission file", encoding="utf-8-sig", source=str(path))
     return parse_mission(text, source=str(path))
 
 

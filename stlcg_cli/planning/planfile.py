@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import SpecError
-from ..io import dumps
+from ..io import dumps, read_text_file
 from ..mission.loader import parse_mission
 from ..mission.model import Mission
 from ..mission.spaces import design_space, exogenous_space
@@ -115,12 +115,7 @@ def load_plan(path: str | Path) -> LoadedPlan:
     """Read and check a plan file; SpecError (exit 2) for anything corrupt or inconsistent."""
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(f"no such plan file: {source}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpecError(f"cannot read plan file {source}: {err}") from None
+    text = read_text_file(path, "plan file")
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as err:

@@ -62,26 +62,26 @@ class PlannerSettings:
         )
 
 
-_FROM_MISSION = {
-    "method": "method",
-    "initial_examples": "initial_examples",
-    "max_rounds": "max_rounds",
-    "smoothing": "smoothing",
-    "tolerance": "tolerance",
-    "inner_iterations": "inner_iterations",
-    "objective": "objective",
-    "dr_examples": "dr_examples",
-}
+#: planner: keys of a mission file, each the PlannerSettings field of the same name.
+_FROM_MISSION = (
+    "method",
+    "initial_examples",
+    "max_rounds",
+    "smoothing",
+    "tolerance",
+    "inner_iterations",
+    "adversary_iterations",
+    "objective",
+    "dr_examples",
+)
 
 
 def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -> PlannerSettings:
     """Defaults, then the mission's planner block, then explicit overrides (None = unset)."""
     values: dict[str, Any] = {}
-    for key, field_name in _FROM_MISSION.items():
+    for key in _FROM_MISSION:
         if key in mission.planner:
-            values[field_name] = mission.planner[key]
-    if "adversary_iterations" in mission.planner:
-        values["adversary_iterations"] = mission.planner["adversary_iterations"]
+            values[key] = mission.planner[key]
     for key, value in (overrides or {}).items():
         if value is not None:
             values[key] = value
