@@ -63,5 +63,5 @@ planner:
   smoothing: 1000         # k of the soft max / min while optimising
   tolerance: 0.1          # stop when chi* moves less than this
   inner_iterations: 500
-  adversary_iterations: 500
+  adversary_iterations: 100  # steps of each of the adversary's 16 local searches
   objective: mean

@@ -45,7 +45,6 @@ def falsify(
     settings = FalsifySettings(budget=budget, restarts=restarts, iterations=iterations)
     theta = theta_arrays(loaded.theta)
     result = Falsifier(problem, settings)(theta, np.random.default_rng(seed))
-    formulas = problem.formulas_exact(theta, result.chi)
     report = {
         "plan": str(plan_file),
         "mission": loaded.mission.name,
@@ -53,7 +52,7 @@ def falsify(
         "rho_exact": result.rho,
         "rho_smooth": result.rho_smooth,
         "satisfied": result.rho > 0,
-        "formulas": dict(zip(loaded.mission.formulas, np.asarray(formulas).tolist())),
+        "formulas": dict(zip(loaded.mission.formulas, result.formulas.tolist())),
         "evaluated": result.evaluated,
         "seconds": result.seconds,
         "settings": {"budget": budget, "restarts": restarts, "iterations": iterations,

@@ -9,7 +9,6 @@ shapes, so repeated calls (one per planner round) never recompile.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import jax
@@ -38,12 +37,15 @@ class FalsifyResult:
     chi: np.ndarray  # the worst chi found
     rho: float  # its exact robustness
     rho_smooth: float
+    formulas: np.ndarray  # exact robustness of each named formula at the worst chi
+    rho_nominal: float  # exact robustness at the nominal chi
+    effort_nominal: float  # effort at the nominal chi
     evaluated: int  # chi evaluated exactly (samples plus every local-search iterate)
     seconds: float
 
 
 class Falsifier:
-    """The compiled adversary for one problem and settings."""
+    """The compiled adversary for one problem and settings: one jitted search per call."""
 
     def __init__(self, problem: Problem, settings: FalsifySettings = FalsifySettings()) -> None:
         self.problem = problem
@@ -54,6 +56,8 @@ class Falsifier:
         smooth_grad = jax.vmap(jax.grad(problem.rho_smooth, argnums=1), in_axes=(None, 0))
         optimizer = optax.adam(settings.learning_rate)
         iterations = settings.iterations
+        restarts = settings.restarts
+        budget = settings.budget
 
         def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
             z0 = jnp.where(width > 0, (starts - lower) / jnp.where(width > 0, width, 1.0), 0.0)
@@ -78,13 +82,37 @@ class Falsifier:
             (_, _, best_chi, best_rho), _ = jax.lax.scan(step, carry, None, length=iterations)
             return best_chi, best_rho
 
-        self._exact: Callable = jax.jit(exact)
-        self._local: Callable = jax.jit(local)
-        self._smooth = jax.jit(problem.rho_smooth)
+        def lowest_first(rho: jax.Array) -> jax.Array:
+            return jnp.argsort(jnp.where(jnp.isnan(rho), -jnp.inf, rho))
 
-    def warm_up(self, theta: Theta, rng_seed: int = 0) -> None:
-        """Compile every jitted piece now (so that timings separate compile from search)."""
-        self(theta, np.random.default_rng(rng_seed))
+        def search(theta: Theta, cands: jax.Array, nominal: jax.Array):
+            rho = exact(theta, cands)
+            order = lowest_first(rho)
+            # the worst `restarts` samples (repeats of the worst if the budget is smaller)
+            picks = order[jnp.minimum(jnp.arange(restarts), budget - 1)]
+            local_chi, local_rho = local(theta, cands[picks])
+            all_chi = jnp.concatenate([cands, local_chi])
+            all_rho = jnp.concatenate([rho, local_rho])
+            worst = lowest_first(all_rho)[0]
+            chi = all_chi[worst]
+            return (
+                chi,
+                all_rho[worst],
+                problem.rho_smooth(theta, chi),
+                problem.formulas_exact(theta, chi),
+                problem.rho_exact(theta, nominal),
+                problem.effort(theta, nominal),
+            )
+
+        self._search = jax.jit(search)
+
+    def warm_up(self, theta: Theta) -> None:
+        """Compile the search now, without running it (timings separate the two)."""
+        dtype = next(iter(theta.values())).dtype
+        d = self.problem.chi.size
+        self._search = self._search.lower(
+            theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype)
+        ).compile()
 
     def candidates(self, rng: np.random.Generator, extra: np.ndarray | None = None) -> np.ndarray:
         """The sampled chi: corners (all, or a random subset), nominal, a Latin hypercube."""
@@ -106,21 +134,17 @@ class Falsifier:
         s = self.settings
         dtype = next(iter(theta.values())).dtype
         cands = jnp.asarray(self.candidates(rng, extra), dtype)
-        rho = self._exact(theta, cands)
-        restarts = min(s.restarts, cands.shape[0])
-        order = jnp.argsort(jnp.where(jnp.isnan(rho), -jnp.inf, rho))
-        starts = cands[order[:restarts]]
-        if restarts < s.restarts:  # keep the compiled shape: pad with repeats of the worst
-            starts = jnp.concatenate([starts, jnp.repeat(starts[:1], s.restarts - restarts, 0)])
-        local_chi, local_rho = self._local(theta, starts)
-        all_chi = jnp.concatenate([cands, local_chi])
-        all_rho = jnp.concatenate([rho, local_rho])
-        worst = int(jnp.argmin(jnp.where(jnp.isnan(all_rho), -jnp.inf, all_rho)))
-        chi = np.asarray(all_chi[worst])
+        nominal = jnp.asarray(self.problem.chi.nominal, dtype)
+        chi, rho, rho_smooth, formulas, rho_nominal, effort_nominal = self._search(
+            theta, cands, nominal
+        )
         return FalsifyResult(
-            chi=chi,
-            rho=float(all_rho[worst]),
-            rho_smooth=float(self._smooth(theta, jnp.asarray(chi, dtype))),
-            evaluated=int(cands.shape[0] + s.restarts * (s.iterations + 1)),
+            chi=np.asarray(chi),
+            rho=float(rho),
+            rho_smooth=float(rho_smooth),
+            formulas=np.asarray(formulas),
+            rho_nominal=float(rho_nominal),
+            effort_nominal=float(effort_nominal),
+            evaluated=int(s.budget + s.restarts * (s.iterations + 1)),
             seconds=time.perf_counter() - start,
         )

@@ -186,7 +186,7 @@ def plan(
     mask0 = jnp.asarray(np.arange(capacity) < count)
     examples0 = jnp.asarray(buffer, dtype)
     optimizer = optimizer.lower(theta, examples0, mask0).compile()
-    falsifier.warm_up(theta, rng_seed=seed)
+    falsifier.warm_up(theta)
     compile_seconds = time.perf_counter() - compile_start
 
     history: list[Round] = []
@@ -231,10 +231,6 @@ def plan(
             count += 1
     optimise_seconds = time.perf_counter() - optimise_start
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
-    nominal = jnp.asarray(space.nominal, dtype)
-    rho_nominal = float(problem.rho_exact(theta, nominal))
-    effort_nominal = float(problem.effort(theta, nominal))
-    worst_formulas = np.asarray(problem.formulas_exact(theta, jnp.asarray(worst.chi, dtype)))
     if not theta_finite or math.isnan(worst.rho):
         status = "failed"
         notes.append("the plan has non-finite values")
@@ -249,9 +245,9 @@ def plan(
         counterexample=counterexample[:count].copy(),
         history=history,
         worst=worst,
-        worst_formulas=worst_formulas,
-        effort_nominal=effort_nominal,
-        rho_nominal=rho_nominal,
+        worst_formulas=worst.formulas,
+        effort_nominal=worst.effort_nominal,
+        rho_nominal=worst.rho_nominal,
         compile_seconds=compile_seconds,
         optimise_seconds=optimise_seconds,
         total_seconds=time.perf_counter() - start,

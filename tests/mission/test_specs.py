@@ -95,7 +95,7 @@ def test_satellite_missions_are_the_papers(missions):
         assert m.cost.effort_weight == 5e-5
         assert m.planner == {
             "method": "cg", "initial_examples": 8, "max_rounds": 10, "smoothing": 1000,
-            "tolerance": 0.1, "inner_iterations": 500, "adversary_iterations": 500,
+            "tolerance": 0.1, "inner_iterations": 500, "adversary_iterations": 100,
             "objective": "mean",
         }
 
