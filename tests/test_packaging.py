@@ -49,6 +49,7 @@ def test_wheel_contains_the_grammar_and_entry_point(wheel):
         names = set(zf.namelist())
         assert "stlcg_cli/grammars/stl.lark" in names
         assert "stlcg_cli/schemas/mission.schema.json" in names
+        assert "stlcg_cli/schemas/plan.schema.json" in names
         grammar = (REPO / "grammars" / "stl.lark").read_bytes()
         assert zf.read("stlcg_cli/grammars/stl.lark") == grammar
         assert "stlcg_cli/stl/parser.py" in names

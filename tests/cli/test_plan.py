@@ -166,3 +166,19 @@ def test_atomic_write_keeps_the_old_file_on_failure(tmp_path, monkeypatch):
         write_atomic(target, "new")
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]
+
+
+def test_plan_file_matches_its_json_schema(robust_plan, fragile_plan):
+    from importlib import resources
+
+    import jsonschema
+
+    schema = json.loads(
+        resources.files("stlcg_cli").joinpath("schemas/plan.schema.json").read_text()
+    )
+    jsonschema.Draft202012Validator.check_schema(schema)
+    for path in (robust_plan, fragile_plan):
+        jsonschema.validate(json.loads(path.read_text()), schema)
+    broken = {**json.loads(robust_plan.read_text()), "status": "great"}
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(broken, schema)
