@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from .. import __version__
+from .bench_cmd import bench
 from .check import check
 from .eval_cmd import eval_
 from .falsify_cmd import falsify
@@ -45,6 +46,7 @@ app.command("falsify")(falsify)
 app.command("verify")(verify)
 app.command("simulate")(simulate)
 app.command("models")(models)
+app.command("bench")(bench)
 
 
 def main() -> None:

@@ -1,0 +1,1 @@
+"""Benchmarks: many (mission, method, seed) trials, each judged by the same falsifier."""

@@ -1,0 +1,65 @@
+"""`stlplan bench MISSION...`: the paper's comparison, every plan judged by one falsifier."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .exits import handle_errors
+
+
+@handle_errors
+def bench(
+    missions: Annotated[list[Path], typer.Argument(metavar="MISSION...", help="Mission files.")],
+    methods: Annotated[str, typer.Option(help="Comma-separated: cg, dr32, dr64, nominal.")]
+    = "cg,dr32,dr64,nominal",
+    seeds: Annotated[str, typer.Option(help="Seeds, e.g. 0-49 or 0,3,7-9.")] = "0-9",
+    output: Annotated[Path, typer.Option("--output", "-o", help="Results folder (resumable: "
+                      "trials already in it are skipped).")] = Path("bench-results"),
+    workers: Annotated[int, typer.Option(help="Worker processes on this machine.")] = 1,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
+) -> None:
+    """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
+
+    Writes results.jsonl (a row per trial, appended as it ends), results.csv, summary.md and
+    the plan files to the output folder.
+    """
+    from ..bench.trials import Trial, parse_methods, parse_seeds, run_bench
+    from ..errors import SpecError
+    from ..mission.loader import load_mission
+
+    if workers < 1:
+        raise SpecError(f"--workers must be at least 1, got {workers}")
+    method_list = parse_methods(methods)
+    seed_list = parse_seeds(seeds)
+    for path in missions:
+        load_mission(path)  # validate every mission before any trial runs
+    trials = [Trial(str(m), method, s) for m in missions for method in method_list
+              for s in seed_list]
+    if quiet or not sys.stderr.isatty():
+        run_bench(trials, output, workers=workers)
+    else:
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        successes = [0]
+        with Progress(
+            TextColumn("[bold]bench[/bold] {task.description}"),
+            BarColumn(),
+            TextColumn("{task.completed}/{task.total} trials"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+        ) as bar:
+            task = bar.add_task("starting", total=None)
+
+            def on_row(row, index, total) -> None:
+                successes[0] += bool(row["success"])
+                bar.update(task, total=total, completed=index,
+                           description=f"{successes[0]} successes; last: {row['mission']} "
+                           f"{row['method']} seed {row['seed']}")
+
+            run_bench(trials, output, workers=workers, on_row=on_row)
+    print((output / "summary.md").read_text(), end="")

@@ -1,0 +1,96 @@
+"""Benchmark trials: rows, resuming, summaries, worker processes and the CLI."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from stlcg_cli.bench.trials import (
+    Trial,
+    parse_methods,
+    parse_seeds,
+    read_rows,
+    run_bench,
+    summary_markdown,
+)
+from stlcg_cli.cli.app import app
+from stlcg_cli.errors import SpecError
+from tests.planning.test_planner import SMALL
+
+
+@pytest.fixture(scope="module")
+def mission(tmp_path_factory):
+    path = tmp_path_factory.mktemp("bench") / "small.yaml"
+    path.write_text(SMALL)
+    return path
+
+
+def test_parse_seeds_and_methods():
+    assert parse_seeds("0-3,7,9-10") == [0, 1, 2, 3, 7, 9, 10]
+    with pytest.raises(SpecError):
+        parse_seeds("a-b")
+    assert parse_methods("cg, dr32") == ["cg", "dr32"]
+    with pytest.raises(SpecError, match="did you mean 'dr32'"):
+        parse_methods("dr23")
+
+
+def test_run_bench_rows_resume_and_summary(mission, tmp_path):
+    out = tmp_path / "results"
+    trials = [Trial(str(mission), m, s) for m in ("cg", "nominal") for s in (0, 1)]
+    seen = []
+    rows = run_bench(trials, out, on_row=lambda row, i, n: seen.append((i, n)))
+    assert seen == [(1, 4), (2, 4), (3, 4), (4, 4)]
+    assert len(rows) == 4
+    by = {(r["method"], r["seed"]): r for r in rows}
+    assert all(by[("cg", s)]["success"] for s in (0, 1))
+    assert not any(by[("nominal", s)]["success"] for s in (0, 1))
+    assert all(r["judge_rho"] > 0 for r in rows if r["success"])
+    assert len(list((out / "plans").glob("*.json"))) == 4
+    table = list(csv.DictReader(io.StringIO((out / "results.csv").read_text())))
+    assert len(table) == 4 and table[0]["mission"] == "small-reach"
+    summary = (out / "summary.md").read_text()
+    assert "| small-reach | cg | 2/2 |" in summary
+    assert "| small-reach | nominal | 0/2 |" in summary
+    # resuming: a torn last line (a crash mid-write) is ignored; done trials are skipped
+    with (out / "results.jsonl").open("a") as handle:
+        handle.write('{"mission": "small-rea')
+    assert len(read_rows(out / "results.jsonl")) == 4
+    calls = []
+    again = run_bench([*trials, Trial(str(mission), "cg", 2)], out,
+                      on_row=lambda row, i, n: calls.append((row["seed"], n)))
+    assert calls == [(2, 1)]
+    assert len(again) == 5
+
+
+def test_run_bench_in_worker_processes(mission, tmp_path):
+    out = tmp_path / "parallel"
+    rows = run_bench([Trial(str(mission), "cg", s) for s in (3, 4)], out, workers=2)
+    assert sorted(r["seed"] for r in rows) == [3, 4]
+    assert all(r["success"] for r in rows)
+    lines = (out / "results.jsonl").read_text().splitlines()
+    assert len(lines) == 2 and all(json.loads(line)["method"] == "cg" for line in lines)
+
+
+def test_summary_markdown_counts():
+    rows = [
+        {"mission": "m", "method": "cg", "success": True, "wall_s": 2.0, "compile_s": 1.0,
+         "judge_rho": 0.1, "examples": 10},
+        {"mission": "m", "method": "cg", "success": False, "wall_s": 4.0, "compile_s": 1.0,
+         "judge_rho": -0.1, "examples": 12},
+    ]
+    text = summary_markdown(rows)
+    assert "| m | cg | 1/2 | 3.0 | 3.0 | 1.0 | 0.000 | 11 |" in text
+
+
+def test_bench_cli(mission, tmp_path):
+    out = tmp_path / "cli"
+    result = CliRunner().invoke(app, ["bench", str(mission), "--methods", "nominal",
+                                      "--seeds", "0", "-o", str(out), "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert "| small-reach | nominal | 0/1 |" in result.stdout
+    bad = CliRunner().invoke(app, ["bench", str(mission), "--methods", "mip2"])
+    assert bad.exit_code == 2 and "unknown method" in bad.stderr
