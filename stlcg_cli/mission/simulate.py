@@ -70,18 +70,19 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         for name, expr in mission.signals.items()
     ]
     tracking = d.kind == "tracking"
-    fixed_steps: dict[object, object] = {}
+    constant: tuple[jax.Array, ...] | None = None
+    if not space.param_names and model.linear is not None:
+        # Parameters outside chi are constants: compute the exact discretisation once, in
+        # one small compiled program, instead of tracing a matrix exponential into every
+        # rollout (which costs seconds of XLA compile time per program).
+        fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
+        constant = tuple(jax.jit(model.linear, static_argnums=1)(fixed, dt))
 
     def discretized(params: dict[str, jax.Array], dtype: object):
-        # Parameters outside chi are constants: discretise them once, eagerly (a matrix
-        # exponential compiled into every rollout would cost seconds of XLA compile time).
-        if space.param_names:
+        if constant is None:
             return model.discretize(params, dt)
-        if dtype not in fixed_steps:
-            with jax.ensure_compile_time_eval():
-                const = {k: jnp.asarray(v, dtype) for k, v in mission.params.items()}
-                fixed_steps[dtype] = model.discretize(const, dt)
-        return fixed_steps[dtype]
+        A, B, E = (jnp.asarray(np.asarray(m), dtype) for m in constant)
+        return lambda x, u, w: A @ x + B @ u + E @ w
 
     def rollout(theta: Theta, chi: jax.Array) -> Rollout:
         x0, params, w = split_chi(mission, space, chi)
@@ -91,21 +92,29 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             u_ref = _per_step(theta["u_ref"], lookup)
             x_ref = _per_step(theta["x_ref"], lookup)
 
-            def control(x: jax.Array, k: jax.Array) -> jax.Array:
-                return u_ref[k] - K @ (x - x_ref[k])
+            def control(x: jax.Array, ref: tuple[jax.Array, jax.Array]) -> jax.Array:
+                return ref[0] - K @ (x - ref[1])
+
+            refs = (u_ref, x_ref)
         else:
             u_plan = _per_step(theta["u"], lookup)
 
-            def control(x: jax.Array, k: jax.Array) -> jax.Array:
+            def control(x: jax.Array, ref: tuple[jax.Array]) -> jax.Array:
                 del x
-                return u_plan[k]
+                return ref[0]
 
-        def body(x: jax.Array, k: jax.Array) -> tuple[jax.Array, tuple[jax.Array, jax.Array]]:
-            u = control(x, k)
-            return step(x, u, w[k]), (x, u)
+            refs = (u_plan,)
 
-        x_last, (xs, us) = jax.lax.scan(body, x0, jnp.arange(steps))
-        u_last = control(x_last, jnp.asarray(steps))
+        def body(x: jax.Array, inputs) -> tuple[jax.Array, tuple[jax.Array, jax.Array]]:
+            ref, w_k = inputs
+            u = control(x, ref)
+            return step(x, u, w_k), (x, u)
+
+        # Per-step references and disturbances enter as scanned inputs, not indexed inside
+        # the body: indexing there turns into a full-size scatter per step under grad.
+        now = tuple(r[:steps] for r in refs)
+        x_last, (xs, us) = jax.lax.scan(body, x0, (now, w))
+        u_last = control(x_last, tuple(r[steps] for r in refs))
         states = jnp.concatenate([xs, x_last[None]], axis=0)
         inputs = jnp.concatenate([us, u_last[None]], axis=0)
         t = (jnp.arange(steps + 1) * dt).astype(states.dtype)[:, None]
