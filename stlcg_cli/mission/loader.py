@@ -582,8 +582,8 @@ class _Reader:
             if key in given:
                 arr = given[key]
             elif kind == "tracking":
-                assert bounds is not None
-                arr = np.full(full, float(np.clip(0.0, *bounds)))
+                lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
+                arr = np.full(full, float(np.clip(0.0, lo, hi)))
             else:
                 centre = np.array([(lo + hi) / 2 for lo, hi in column_bounds])
                 arr = np.broadcast_to(centre, full).astype(float)
