@@ -80,7 +80,8 @@ def verify(
         worst = int(np.argmin(rho))
         wchi = random_chis[worst]
         rollout = rollout_fn(mission)
-        trace = formula_fn(mission, at="all")(rollout(theta, jnp.asarray(wchi)).table)
+        spec_trace = formula_fn(mission, at="all")
+        trace = jax.jit(lambda t, c: spec_trace(rollout(t, c).table))(theta, jnp.asarray(wchi))
         closest = int(np.argmin(np.asarray(trace)))
         report["samples"] = {
             "count": samples,
