@@ -11,6 +11,7 @@ from .eval_cmd import eval_
 from .falsify_cmd import falsify
 from .models_cmd import models
 from .plan_cmd import plan
+from .plot_cmd import plot
 from .simulate_cmd import simulate
 from .verify_cmd import verify
 
@@ -47,6 +48,7 @@ app.command("verify")(verify)
 app.command("simulate")(simulate)
 app.command("models")(models)
 app.command("bench")(bench)
+app.command("plot")(plot)
 
 
 def main() -> None:

@@ -1,0 +1,1 @@
+"""Figures of plans and benchmark results (matplotlib, headless; the optional [plot] extra)."""
