@@ -158,12 +158,18 @@ def run_bench(
     out_dir: Path,
     *,
     workers: int = 1,
+    scheduler: str | None = None,
+    connect_timeout: float = 30.0,
     on_row: Callable[[dict[str, Any], int, int], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every trial not yet in ``out_dir/results.jsonl``; append each row as it ends.
 
-    ``workers > 1`` runs trials in that many worker processes (each compiles once per
-    problem shape, helped by the persistent compilation cache). Returns all rows.
+    ``workers > 1`` runs trials in that many local worker processes (each compiles once per
+    problem shape, helped by the persistent compilation cache); ``scheduler`` (an address
+    such as ``tcp://host:8786``) sends each trial as a task to an existing Dask distributed
+    cluster instead, whose workers need only this package installed. Plan files are written
+    by the workers, so with a remote cluster ``out_dir`` should be on a shared file system.
+    Returns all rows.
     """
     from ..io import write_atomic
     from ..mission.loader import load_mission
@@ -186,7 +192,20 @@ def run_bench(
         if on_row is not None:
             on_row(row, index, total)
 
-    if workers <= 1:
+    if scheduler is not None:
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            raise SpecError("--scheduler needs Dask: pip install 'stlplan[dask]'") from None
+        try:
+            client = Client(scheduler, timeout=connect_timeout)
+        except (OSError, TimeoutError) as err:
+            raise SpecError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
+        with client:
+            futures = client.map(run_trial, todo, plans_dir=str(plans), pure=False)
+            for i, future in enumerate(as_completed(futures), 1):
+                record(future.result(), i)
+    elif workers <= 1:
         for i, trial in enumerate(todo, 1):
             record(run_trial(trial, str(plans)), i)
     else:

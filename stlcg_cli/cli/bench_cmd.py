@@ -20,6 +20,8 @@ def bench(
     output: Annotated[Path, typer.Option("--output", "-o", help="Results folder (resumable: "
                       "trials already in it are skipped).")] = Path("bench-results"),
     workers: Annotated[int, typer.Option(help="Worker processes on this machine.")] = 1,
+    scheduler: Annotated[str | None, typer.Option(help="Address of an existing Dask "
+                         "distributed scheduler (tcp://HOST:PORT) to send trials to.")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
@@ -40,7 +42,7 @@ def bench(
     trials = [Trial(str(m), method, s) for m in missions for method in method_list
               for s in seed_list]
     if quiet or not sys.stderr.isatty():
-        run_bench(trials, output, workers=workers)
+        run_bench(trials, output, workers=workers, scheduler=scheduler)
     else:
         from rich.console import Console
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -61,5 +63,5 @@ def bench(
                            description=f"{successes[0]} successes; last: {row['mission']} "
                            f"{row['method']} seed {row['seed']}")
 
-            run_bench(trials, output, workers=workers, on_row=on_row)
+            run_bench(trials, output, workers=workers, scheduler=scheduler, on_row=on_row)
     print((output / "summary.md").read_text(), end="")

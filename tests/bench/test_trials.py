@@ -94,3 +94,22 @@ def test_bench_cli(mission, tmp_path):
     assert "| small-reach | nominal | 0/1 |" in result.stdout
     bad = CliRunner().invoke(app, ["bench", str(mission), "--methods", "mip2"])
     assert bad.exit_code == 2 and "unknown method" in bad.stderr
+
+
+def test_run_bench_on_a_dask_cluster(mission, tmp_path):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        out = tmp_path / "dask"
+        rows = run_bench([Trial(str(mission), "nominal", s) for s in (0, 1)], out,
+                         scheduler=cluster.scheduler_address)
+    assert sorted(r["seed"] for r in rows) == [0, 1]
+    assert not any(r["success"] for r in rows)
+    assert len(list((out / "plans").glob("*.json"))) == 2
+
+
+def test_unreachable_scheduler_is_bad_input(mission, tmp_path):
+    with pytest.raises(SpecError, match="cannot reach the Dask scheduler"):
+        run_bench([Trial(str(mission), "nominal", 0)], tmp_path / "x",
+                  scheduler="tcp://127.0.0.1:9", connect_timeout=2.0)
