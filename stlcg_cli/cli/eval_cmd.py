@@ -24,11 +24,6 @@ class At(str, Enum):
     all = "all"
 
 
-def json_value(x: float) -> float | None:
-    """A float for JSON; None for +-inf and NaN (JSON has no such numbers)."""
-    return float(x) if math.isfinite(x) else None
-
-
 def _infinite_note(x: float) -> str | None:
     if math.isnan(x):
         return "NaN"
@@ -80,6 +75,8 @@ def eval_(
         for child in ast.children(formula)
     ]
     if as_json:
+        from ..io import finite_or_none as json_value
+
         out = {
             "formula": format_formula(formula),
             "semantics": "exact" if smoothing is None else "smooth",

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import SpecError
-from ..io import dumps, read_text_file
+from ..io import dumps, finite_or_none, read_text_file
 from ..mission.loader import parse_mission
 from ..mission.model import Mission
 from ..mission.spaces import design_space, exogenous_space
@@ -30,10 +30,6 @@ SCHEMA_VERSION = 1
 def mission_digest(text: str) -> str:
     """sha256 of the mission's YAML text."""
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def _number(x: float) -> dict[str, Any] | float:
-    return float(x) if math.isfinite(x) else None
 
 
 def _chi_dict(names: tuple[str, ...], chi: np.ndarray) -> dict[str, float]:
@@ -67,24 +63,29 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
         "history": [
             {
                 "round": h.round,
-                "objective": _number(h.objective),
+                "objective": finite_or_none(h.objective),
                 "examples": h.examples,
                 "worst_chi": h.worst_chi.tolist(),
-                "worst_rho_exact": _number(h.worst_rho),
-                "worst_rho_smooth": _number(h.worst_rho_smooth),
+                "worst_rho_exact": finite_or_none(h.worst_rho),
+                "worst_rho_smooth": finite_or_none(h.worst_rho_smooth),
                 "seconds": h.seconds,
             }
             for h in result.history
         ],
         "worst_case": {
             "chi": _chi_dict(space.names, worst.chi),
-            "rho_exact": _number(worst.rho),
-            "rho_smooth": _number(worst.rho_smooth),
-            "formulas": {n: _number(v) for n, v in zip(mission.formulas, result.worst_formulas)},
+            "rho_exact": finite_or_none(worst.rho),
+            "rho_smooth": finite_or_none(worst.rho_smooth),
+            "formulas": {
+                n: finite_or_none(v) for n, v in zip(mission.formulas, result.worst_formulas)
+            },
             "evaluated": worst.evaluated,
             "note": None if math.isfinite(worst.rho) else f"robustness is {worst.rho}",
         },
-        "nominal": {"rho_exact": _number(result.rho_nominal), "effort": result.effort_nominal},
+        "nominal": {
+            "rho_exact": finite_or_none(result.rho_nominal),
+            "effort": result.effort_nominal,
+        },
         "timings": {
             "compile_s": result.compile_seconds,
             "optimise_s": result.optimise_seconds,
