@@ -20,11 +20,13 @@ METHODS: dict[str, tuple[str, dict[str, Any]]] = {
     "dr32": ("dr", {"dr_examples": 32}),
     "dr64": ("dr", {"dr_examples": 64}),
     "nominal": ("nominal", {}),
+    "mip": ("mip", {}),
 }
 
 COLUMNS = [
     "mission", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
     "examples", "rounds", "effort", "compile_s", "optimise_s", "wall_s", "status",
+    "mip_status", "mip_gap", "mip_claimed_rho", "mip_binary", "mip_time_limit",
 ]
 
 #: The judge's seed for a trial is JUDGE_SEED_OFFSET + the trial's seed: never the planner's.
@@ -36,6 +38,7 @@ class Trial:
     mission: str  # path of the mission file
     method: str  # a key of METHODS
     seed: int
+    options: tuple[tuple[str, Any], ...] = ()  # planner overrides, e.g. mip_time_limit
 
     def key(self, mission_name: str) -> tuple[str, str, int]:
         return (mission_name, self.method, self.seed)
@@ -81,7 +84,7 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
 
     mission = load_mission(trial.mission)
     method, overrides = METHODS[trial.method]
-    settings = settings_for(mission, {"method": method, **overrides})
+    settings = settings_for(mission, {"method": method, **overrides, **dict(trial.options)})
     start = time.perf_counter()
     result = plan(mission, settings, seed=trial.seed)
     wall = time.perf_counter() - start
@@ -105,6 +108,24 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
         "optimise_s": result.optimise_seconds,
         "wall_s": wall,
         "status": result.status,
+        **_mip_columns(result),
+    }
+
+
+def _mip_columns(result) -> dict[str, Any]:
+    """The mixed-integer solve's columns (None for the other methods)."""
+    from ..io import finite_or_none
+
+    report = result.mip
+    if report is None:
+        return {k: None for k in ("mip_status", "mip_gap", "mip_claimed_rho", "mip_binary",
+                                  "mip_time_limit")}
+    return {
+        "mip_status": report.status,
+        "mip_gap": finite_or_none(report.gap),
+        "mip_claimed_rho": finite_or_none(report.claimed_rho),
+        "mip_binary": report.binary,
+        "mip_time_limit": report.time_limit,
     }
 
 
@@ -136,8 +157,13 @@ def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
             return statistics.median(float(r[field]) for r in g)
 
         mean_wall = statistics.mean(float(r["wall_s"]) for r in group)
+        success = f"{sum(bool(r['success']) for r in group)}/{len(group)}"
+        if any(r.get("mip_status") for r in group):
+            feasible = sum(r.get("mip_status") in ("optimal", "time-limit-feasible")
+                           for r in group)
+            success += f" ({feasible} solved or feasible)"
         lines.append(
-            f"| {key[0]} | {key[1]} | {sum(bool(r['success']) for r in group)}/{len(group)} "
+            f"| {key[0]} | {key[1]} | {success} "
             f"| {mean_wall:.1f} | {med('wall_s'):.1f} | {med('compile_s'):.1f} "
             f"| {med('judge_rho'):.3f} | {med('examples'):.0f} |"
         )

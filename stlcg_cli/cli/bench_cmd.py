@@ -14,7 +14,8 @@ from .exits import handle_errors
 @handle_errors
 def bench(
     missions: Annotated[list[Path], typer.Argument(metavar="MISSION...", help="Mission files.")],
-    methods: Annotated[str, typer.Option(help="Comma-separated: cg, dr32, dr64, nominal.")]
+    methods: Annotated[str, typer.Option(help="Comma-separated: cg, dr32, dr64, nominal, "
+                       "mip.")]
     = "cg,dr32,dr64,nominal",
     seeds: Annotated[str, typer.Option(help="Seeds, e.g. 0-49 or 0,3,7-9.")] = "0-9",
     output: Annotated[Path, typer.Option("--output", "-o", help="Results folder (resumable: "
@@ -22,6 +23,10 @@ def bench(
     workers: Annotated[int, typer.Option(help="Worker processes on this machine.")] = 1,
     scheduler: Annotated[str | None, typer.Option(help="Address of an existing Dask "
                          "distributed scheduler (tcp://HOST:PORT) to send trials to.")] = None,
+    mip_time_limit: Annotated[list[float] | None, typer.Option(
+        "--mip-time-limit", help="mip's solver time limit in seconds: once for every mission, "
+        "or once per mission in order (default: each mission's planner.mip_time_limit, "
+        "else 60).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
@@ -39,8 +44,20 @@ def bench(
     seed_list = parse_seeds(seeds)
     for path in missions:
         load_mission(path)  # validate every mission before any trial runs
-    trials = [Trial(str(m), method, s) for m in missions for method in method_list
-              for s in seed_list]
+    limits = list(mip_time_limit or [])
+    if len(limits) not in (0, 1, len(missions)):
+        raise SpecError(f"--mip-time-limit takes one value or one per mission ({len(missions)}),"
+                        f" got {len(limits)}")
+    if any(not limit > 0 for limit in limits):
+        raise SpecError("--mip-time-limit must be positive")
+
+    def options(index: int, method: str) -> tuple:
+        if method != "mip" or not limits:
+            return ()
+        return (("mip_time_limit", float(limits[index if len(limits) > 1 else 0])),)
+
+    trials = [Trial(str(m), method, s, options(i, method)) for i, m in enumerate(missions)
+              for method in method_list for s in seed_list]
     if quiet or not sys.stderr.isatty():
         run_bench(trials, output, workers=workers, scheduler=scheduler)
     else:

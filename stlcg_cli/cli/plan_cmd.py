@@ -16,6 +16,7 @@ class Method(str, Enum):
     cg = "cg"
     dr = "dr"
     nominal = "nominal"
+    mip = "mip"
 
 
 class Objective(str, Enum):
@@ -29,7 +30,8 @@ def plan(
     output: Annotated[Path | None, typer.Option("--output", "-o", help="Plan file to write "
                       "(default: MISSION-NAME.plan.json in the current folder).")] = None,
     method: Annotated[Method | None, typer.Option("--method", help="cg (counterexample-"
-                      "guided, default), dr (domain randomisation) or nominal.")] = None,
+                      "guided, default), dr (domain randomisation), nominal, or mip (mixed-integer "
+                      "program, needs the [mip] extra).")] = None,
     seed: Annotated[int | None, typer.Option("--seed", help="Random seed (default: the "
                     "mission's planner.seed, else 0).")] = None,
     initial_examples: Annotated[int | None, typer.Option(help="N0 for cg.")] = None,
@@ -40,6 +42,15 @@ def plan(
     objective: Annotated[Objective | None, typer.Option(help="Loss over the examples.")] = None,
     dr_examples: Annotated[int | None, typer.Option(help="n for dr.")] = None,
     tolerance: Annotated[float | None, typer.Option(help="Repeat tolerance on chi.")] = None,
+    time_limit: Annotated[float | None, typer.Option("--time-limit", help="mip: solver time "
+                          "limit in seconds (default: planner.mip_time_limit, else 60).")] = None,
+    facets: Annotated[int | None, typer.Option("--facets", help="mip: sides of the polygons "
+                      "that replace norms, per plane (default 16).")] = None,
+    gain_from: Annotated[Path | None, typer.Option("--gain-from", help="mip: take the fixed "
+                         "gain K from this plan file (default: the mission's initial K).")]
+    = None,
+    chi_file: Annotated[Path | None, typer.Option("--chi-file", help="mip: JSON list of chi "
+                        "objects to plan for (default: the nominal chi).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the plan summary as JSON.")]
     = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
@@ -64,14 +75,18 @@ def plan(
         "objective": objective.value if objective else None,
         "dr_examples": dr_examples,
         "tolerance": tolerance,
+        "mip_time_limit": time_limit,
+        "mip_facets": facets,
     })
+    mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
     if seed is None:
         seed = int(mission.planner.get("seed", 0))
     target = output or Path(f"{mission.name}.plan.json")
     rounds = settings.max_rounds if settings.method == "cg" else 1
     try:
         with round_progress(rounds, quiet) as progress:
-            result = run_plan(mission, settings, seed=seed, progress=progress)
+            result = run_plan(mission, settings, seed=seed, progress=progress,
+                              mip_examples=mip_examples, mip_gain=mip_gain)
     except KeyboardInterrupt:
         raise fail("interrupted: no plan was written", FAILURE) from None
     write_plan(result, target)
@@ -81,6 +96,8 @@ def plan(
 
         summary = {k: doc[k] for k in ("method", "seed", "status", "worst_case", "nominal",
                                        "timings")}
+        if "mip" in doc:
+            summary["mip"] = doc["mip"]
         summary["plan_file"] = str(target)
         summary["rounds"] = len(result.history)
         summary["examples"] = len(result.examples)
@@ -94,9 +111,45 @@ def plan(
               f"({int(result.counterexample.sum())} counterexamples)")
         print(f"  time {result.total_seconds:.1f} s (compile {result.compile_seconds:.1f} s, "
               f"optimise {result.optimise_seconds:.1f} s)")
+        if result.mip is not None:
+            r = result.mip
+            print(f"  mip: {r.status}, gap {r.gap:.3g}, solver {r.solver_seconds:.1f} s "
+                  f"(limit {r.time_limit:g} s); {r.continuous} continuous + {r.binary} binary "
+                  f"variables, {r.constraints} constraints; robustness claimed "
+                  f"{r.claimed_rho:.6g}, re-simulated {min(r.resimulated_rho):.6g}")
         print(f"  plan written to {target}")
-    for note in result.notes:
+    notes = result.notes if result.mip is None else result.notes[1:]
+    for note in notes:
         print(f"note: {note}", file=sys.stderr)
     if result.status == "failed":
         raise typer.Exit(FAILURE)
     raise typer.Exit(OK if result.succeeded else VIOLATED)
+
+
+def _mip_inputs(mission, method: str, gain_from: Path | None, chi_file: Path | None):
+    """The examples and fixed gain that --chi-file and --gain-from give the mip method."""
+    import numpy as np
+
+    from ..errors import SpecError
+
+    if method != "mip":
+        if gain_from is not None or chi_file is not None:
+            raise SpecError("--gain-from and --chi-file are options of --method mip")
+        return None, None
+    examples = gain = None
+    if chi_file is not None:
+        from ..mission.spaces import chi_from_values, exogenous_space
+        from .simulate_cmd import read_chi_file
+
+        space = exogenous_space(mission)
+        rows = read_chi_file(chi_file)
+        examples = np.stack([chi_from_values(space, row, where=f"{chi_file}[{i}]")
+                             for i, row in enumerate(rows)])
+    if gain_from is not None:
+        from ..planning.planfile import load_plan
+
+        loaded = load_plan(gain_from)
+        if "K" not in loaded.theta:
+            raise SpecError(f"{gain_from}: the plan has no gain K (an open-loop design)")
+        gain = np.asarray(loaded.theta["K"], float)
+    return examples, gain

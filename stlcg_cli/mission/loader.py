@@ -57,6 +57,8 @@ PLANNER_KEYS: dict[str, str] = {
     "objective": "objective",
     "dr_examples": "int>=1",
     "seed": "int>=0",
+    "mip_time_limit": "number>0",
+    "mip_facets": "int>=4",
 }
 #: The tolerance (relative, in steps) within which the horizon must be a multiple of dt.
 MULTIPLE_TOLERANCE = 1e-9
@@ -770,6 +772,7 @@ class _Reader:
             "objective": lambda n, w: doc.choice(n, w, PLANNER_OBJECTIVES),
             "int>=1": lambda n, w: self._bounded(doc.integer(n, w), n, w, 1, "an integer >= 1"),
             "int>=0": lambda n, w: self._bounded(doc.integer(n, w), n, w, 0, "an integer >= 0"),
+            "int>=4": lambda n, w: self._bounded(doc.integer(n, w), n, w, 4, "an integer >= 4"),
             "number>0": lambda n, w: self._positive(doc.number(n, w), n, w),
             "number>=0": lambda n, w: self._bounded(doc.number(n, w), n, w, 0, "a number >= 0"),
         }

@@ -34,7 +34,7 @@ def table_names(mission: Mission) -> list[str]:
     return [*model.states, *model.inputs, "t", *mission.signals]
 
 
-def _reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str):
+def reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str):
     """Static (index, index, weight) arrays giving each step's reference from the knots."""
     k = np.arange(steps + 1)
     if interpolation == "linear":
@@ -49,10 +49,14 @@ def _reference_lookup(steps: int, knots: int, knot_every: int, interpolation: st
     return i0, i1, frac
 
 
-def _per_step(knot_values: jax.Array, lookup) -> jax.Array:
+def per_step(knot_values: jax.Array, lookup) -> jax.Array:
     i0, i1, frac = lookup
     w = jnp.asarray(frac, knot_values.dtype)[:, None]
     return (1 - w) * knot_values[i0] + w * knot_values[i1]
+
+
+_reference_lookup = reference_lookup  # TODO(merge): remove once every caller uses the public name
+_per_step = per_step
 
 
 def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
@@ -62,7 +66,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
     design = design_space(mission)
     d = mission.design
     steps, dt = mission.steps, mission.dt
-    lookup = _reference_lookup(steps, design.knots, d.knot_every, d.interpolation)
+    lookup = reference_lookup(steps, design.knots, d.knot_every, d.interpolation)
     names = table_names(mission)
     index = {name: i for i, name in enumerate(names)}
     signal_fns = [
@@ -89,15 +93,15 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         step = discretized(params, chi.dtype)
         if tracking:
             K = theta["K"]
-            u_ref = _per_step(theta["u_ref"], lookup)
-            x_ref = _per_step(theta["x_ref"], lookup)
+            u_ref = per_step(theta["u_ref"], lookup)
+            x_ref = per_step(theta["x_ref"], lookup)
 
             def control(x: jax.Array, ref: tuple[jax.Array, jax.Array]) -> jax.Array:
                 return ref[0] - K @ (x - ref[1])
 
             refs = (u_ref, x_ref)
         else:
-            u_plan = _per_step(theta["u"], lookup)
+            u_plan = per_step(theta["u"], lookup)
 
             def control(x: jax.Array, ref: tuple[jax.Array]) -> jax.Array:
                 del x

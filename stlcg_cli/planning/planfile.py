@@ -41,7 +41,7 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
     mission = result.mission
     space = exogenous_space(mission)
     worst = result.worst
-    return {
+    doc = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "stlplan", "version": __version__},
         "mission": {
@@ -93,6 +93,9 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
         },
         "notes": result.notes,
     }
+    if result.mip is not None:
+        doc["mip"] = result.mip.as_dict()
+    return doc
 
 
 def write_plan(result: PlanResult, path: str | Path) -> None:

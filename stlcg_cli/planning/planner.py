@@ -11,6 +11,9 @@ adversary declared failing plans converged.
 dr and nominal have a single round, but optimise it to convergence: warm-started passes of
 ``inner_iterations`` until the loss improves by less than 0.1 %, at most ``max_rounds``
 passes, so that no baseline gets less optimisation than cg may spend.
+
+mip solves one mixed-integer program over the nominal chi (or given examples) with HiGHS
+(see ``mip``); its plan is then judged by the same falsifier as every other method.
 """
 
 from __future__ import annotations
@@ -30,10 +33,11 @@ from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
+from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import make_problem, sample_uniform
 
-METHODS = ("cg", "dr", "nominal")
+METHODS = ("cg", "dr", "nominal", "mip")
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,8 @@ class PlannerSettings:
     adversary_budget: int = 512
     adversary_restarts: int = 16
     adversary_iterations: int = 100
+    mip_time_limit: float = 60.0
+    mip_facets: int = 16
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(
@@ -73,6 +79,8 @@ _FROM_MISSION = (
     "adversary_iterations",
     "objective",
     "dr_examples",
+    "mip_time_limit",
+    "mip_facets",
 )
 
 
@@ -87,9 +95,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
             values[key] = value
     settings = replace(PlannerSettings(), **values)
     if settings.method not in METHODS:
-        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'"
-                        + (" (the mixed-integer baseline is not available yet)"
-                           if settings.method == "mip" else ""))
+        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'")
     if settings.objective not in OBJECTIVES:
         raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
                         f"got '{settings.objective}'")
@@ -97,6 +103,10 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
                  "adversary_budget", "adversary_restarts", "adversary_iterations"):
         if int(getattr(settings, name)) < 1:
             raise SpecError(f"{name} must be at least 1, got {getattr(settings, name)}")
+    if not settings.mip_time_limit > 0:
+        raise SpecError(f"mip_time_limit must be positive, got {settings.mip_time_limit}")
+    if int(settings.mip_facets) < 4:
+        raise SpecError(f"mip_facets must be at least 4, got {settings.mip_facets}")
     if not settings.smoothing > 0:
         raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
     return settings
@@ -135,6 +145,7 @@ class PlanResult:
     total_seconds: float
     status: str  # "robust" (worst case found satisfies the spec) | "not-robust" | "failed"
     notes: list[str] = field(default_factory=list)
+    mip: MipReport | None = None  # the mixed-integer solve, for method mip
 
     @property
     def succeeded(self) -> bool:
@@ -149,8 +160,17 @@ def plan(
     settings: PlannerSettings,
     seed: int = 0,
     progress: ProgressFn | None = None,
+    *,
+    mip_examples: np.ndarray | None = None,
+    mip_gain: np.ndarray | None = None,
 ) -> PlanResult:
-    """Run the chosen method on the mission; see the module docstring."""
+    """Run the chosen method on the mission; see the module docstring.
+
+    ``mip_examples`` (rows of chi, default the nominal one) and ``mip_gain`` (default the
+    mission's initial K) are for method mip only.
+    """
+    if settings.method == "mip":
+        return _plan_mip(mission, settings, seed, progress, mip_examples, mip_gain)
     start = time.perf_counter()
     rng = np.random.default_rng(seed)
     problem = make_problem(mission, settings.smoothing)
@@ -253,6 +273,66 @@ def plan(
         total_seconds=time.perf_counter() - start,
         status=status,
         notes=notes,
+    )
+
+
+def _plan_mip(
+    mission: Mission,
+    settings: PlannerSettings,
+    seed: int,
+    progress: ProgressFn | None,
+    examples: np.ndarray | None,
+    gain: np.ndarray | None,
+) -> PlanResult:
+    """One mixed-integer solve, then the falsifier's verdict on its plan."""
+    from .mip import check_encodable, solve_mip
+
+    start = time.perf_counter()
+    check_encodable(mission)
+    problem = make_problem(mission, settings.smoothing)
+    space = problem.chi
+    chis = space.nominal[None] if examples is None else np.atleast_2d(examples)
+    solved = solve_mip(mission, chis, gain=gain, time_limit=settings.mip_time_limit,
+                       facets=settings.mip_facets, seed=seed)
+    report = solved.report
+    dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    theta = {k: jnp.asarray(v, dtype) for k, v in solved.theta.items()}
+    falsifier = Falsifier(problem, settings.falsify_settings())
+    judge_start = time.perf_counter()
+    worst = falsifier(theta, np.random.default_rng(seed))
+    objective = -report.objective if report.has_solution else math.nan
+    entry = Round(1, objective, worst.chi, worst.rho, worst.rho_smooth, len(chis),
+                  time.perf_counter() - judge_start + report.solver_seconds)
+    if progress is not None:
+        progress(entry)
+    notes = [f"mip: {report.status}, gap {report.gap:.3g}, {report.solver_seconds:.1f} s in "
+             f"{report.solver}; {report.continuous} continuous and {report.binary} binary "
+             f"variables, {report.constraints} constraints; claimed robustness "
+             f"{report.claimed_rho:.6g}, re-simulated {min(report.resimulated_rho):.6g}"]
+    if not report.has_solution:
+        notes.append("mip: the solver found no solution; the plan file holds the initial "
+                     "design")
+        status = "failed"
+    else:
+        status = "robust" if worst.rho > 0 else "not-robust"
+    return PlanResult(
+        mission=mission,
+        settings=settings,
+        seed=seed,
+        theta={k: np.asarray(v) for k, v in theta.items()},
+        examples=np.asarray(chis, float),
+        counterexample=np.zeros(len(chis), bool),
+        history=[entry],
+        worst=worst,
+        worst_formulas=worst.formulas,
+        effort_nominal=worst.effort_nominal,
+        rho_nominal=worst.rho_nominal,
+        compile_seconds=report.build_seconds,
+        optimise_seconds=report.solver_seconds,
+        total_seconds=time.perf_counter() - start,
+        status=status,
+        notes=notes,
+        mip=report,
     )
 
 

@@ -1,0 +1,334 @@
+"""The mixed-integer baseline: the mission as one MILP, solved by HiGHS.
+
+For each example chi the MILP holds one copy of the dynamics, with the exact discretisation
+x_{k+1} = A x_k + B u_k + E w_k that the simulator uses (``model.linear``), the control law
+u_k = u_ref(k) - K (x_k - x_ref(k)) with the gain K fixed (K x is bilinear otherwise) or the
+open-loop inputs, and the robustness of the spec encoded by ``mip_encode``. The references
+(or inputs) at the knots are the decision variables, boxed as for the other methods. The
+objective is max rho - lambda * mean effort, rho below the spec's robustness on every example.
+Big-M constants come from exact bounds of every state and input over the design box: the
+closed loop is affine in the design for fixed chi and K, so a Jacobian gives them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import SpecError
+from ..mission.model import Mission
+from ..mission.simulate import reference_lookup, rollout_fn
+from ..mission.spaces import Theta, design_space, exogenous_space, split_chi
+from .milp import LinExpr, Milp, MilpSolution
+from .mip_encode import Bounded, StlEncoder, Value, value_at
+
+
+@dataclass(frozen=True)
+class MipReport:
+    """What the mixed-integer solve did, for the plan file and the bench."""
+
+    status: str
+    has_solution: bool
+    objective: float
+    bound: float
+    gap: float
+    claimed_rho: float  # the MILP's rho (a lower bound of the true one, up to tolerances)
+    resimulated_rho: list[float]  # exact robustness of the plan on each example
+    solver_seconds: float
+    build_seconds: float
+    time_limit: float | None
+    continuous: int
+    binary: int
+    constraints: int
+    nonzeros: int
+    facets: int
+    examples: int
+    solver: str
+    norm_error: str
+
+    def as_dict(self) -> dict[str, Any]:
+        from ..io import finite_or_none
+
+        out = asdict(self)
+        for key in ("objective", "bound", "gap", "claimed_rho"):
+            out[key] = finite_or_none(out[key])
+        out["resimulated_rho"] = [finite_or_none(v) for v in self.resimulated_rho]
+        return out
+
+
+@dataclass(frozen=True)
+class MipPlan:
+    theta: dict[str, np.ndarray]
+    report: MipReport
+
+
+def check_encodable(mission: Mission) -> None:
+    """Refuse, before any work, a mission the MILP cannot represent (SpecError: exit 2)."""
+    model = mission.model
+    if model.linear is None:
+        raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
+                        f"'{model.id}' has none (use cg, dr or nominal for it)")
+    space = design_space(mission)
+    for key in space.init:
+        if key == "K":
+            continue
+        if not (np.all(np.isfinite(space.lower[key])) and np.all(np.isfinite(space.upper[key]))):
+            raise SpecError("the mixed-integer baseline needs finite design bounds (design."
+                            "bounds for a tracking design) to compute its big-M constants")
+
+
+def fixed_gain(mission: Mission, gain: np.ndarray | None) -> np.ndarray | None:
+    """The gain K the MILP keeps fixed: the given one, else the mission's initial K."""
+    if mission.design.kind != "tracking":
+        return None
+    init = design_space(mission).init["K"]
+    if gain is None:
+        return init
+    gain = np.asarray(gain, float)
+    if gain.shape != init.shape:
+        raise SpecError(f"the gain K must have shape {init.shape}, got {gain.shape}")
+    return gain
+
+
+def solve_mip(
+    mission: Mission,
+    examples: np.ndarray,
+    *,
+    gain: np.ndarray | None = None,
+    time_limit: float | None = 60.0,
+    facets: int = 16,
+    seed: int = 0,
+    relative_gap: float = 1e-4,
+    feasibility_tolerance: float | None = None,
+) -> MipPlan:
+    """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report."""
+    check_encodable(mission)
+    build_start = time.perf_counter()
+    K = fixed_gain(mission, gain)
+    builder = _Builder(mission, K, facets)
+    tops = [builder.example(np.asarray(chi, float)) for chi in np.atleast_2d(examples)]
+    rho = builder.robustness_variable(tops)
+    milp = builder.milp
+    weight = float(mission.cost.effort_weight) * mission.dt / len(tops)
+    objective = LinExpr() if rho is None else LinExpr.var(rho)
+    for e in builder.effort_vars:
+        objective = objective - weight * LinExpr.var(e)
+    milp.set_objective(objective, maximize=True)
+    build_seconds = time.perf_counter() - build_start
+
+    solution = milp.solve(time_limit=time_limit, seed=seed, relative_gap=relative_gap,
+                          feasibility_tolerance=feasibility_tolerance)
+    theta = builder.theta(solution)
+    claimed = math.nan
+    if solution.has_solution:
+        claimed = math.inf if rho is None else float(solution.values[rho])
+        claimed = min(claimed, *(value_at(v, solution.values) for v in tops))
+    resimulated = builder.resimulate(theta, np.atleast_2d(examples))
+    levels = max(len(mission.model.states) - 1, 1)
+    report = MipReport(
+        status=solution.status,
+        has_solution=solution.has_solution,
+        objective=solution.objective,
+        bound=solution.bound,
+        gap=solution.gap,
+        claimed_rho=claimed,
+        resimulated_rho=resimulated,
+        solver_seconds=solution.seconds,
+        build_seconds=build_seconds,
+        time_limit=time_limit,
+        continuous=milp.num_continuous,
+        binary=milp.num_binary,
+        constraints=milp.num_rows,
+        nonzeros=milp.num_nonzeros,
+        facets=facets,
+        examples=len(tops),
+        solver=solution.solver,
+        norm_error=(f"norms are polygons with {facets} sides per plane: a norm of d arguments "
+                    f"is over- or under-estimated by at most a factor cos(pi/{facets})^(d-1) "
+                    f"= {math.cos(math.pi / facets) ** min(levels, 2):.5f} for d = 3, always "
+                    "in the direction that keeps the MILP's robustness a lower bound"),
+    )
+    return MipPlan(theta, report)
+
+
+class _Builder:
+    """Variables and rows of the MILP, one dynamics copy per example."""
+
+    def __init__(self, mission: Mission, K: np.ndarray | None, facets: int) -> None:
+        self.mission = mission
+        self.K = K
+        self.facets = facets
+        self.milp = Milp()
+        self.space = exogenous_space(mission)
+        self.design = design_space(mission)
+        self.model = mission.model
+        self.effort_vars: list[int] = []
+        d = mission.design
+        self.lookup = reference_lookup(mission.steps, self.design.knots, d.knot_every,
+                                       d.interpolation)
+        # decision variables: the knots of u_ref and x_ref (tracking) or of u (open loop)
+        self.knot_vars: dict[str, np.ndarray] = {}
+        for key in self.design.init:
+            if key == "K":
+                continue
+            lo, hi = self.design.lower[key], self.design.upper[key]
+            ids = np.empty(lo.shape, int)
+            for idx in np.ndindex(lo.shape):
+                ids[idx] = self.milp.var(float(lo[idx]), float(hi[idx]))
+            self.knot_vars[key] = ids
+        self._rollout = rollout_fn(mission)
+        self._jacobian = jax.jit(self._table_jacobian)
+
+    # -------------------------------------------------------------- bounds from the Jacobian
+    def _theta_of(self, flat: jax.Array) -> Theta:
+        theta: Theta = {}
+        offset = 0
+        for key in self.design.init:
+            if key == "K":
+                theta["K"] = jnp.asarray(self.K, flat.dtype)
+                continue
+            shape = self.design.init[key].shape
+            size = int(np.prod(shape))
+            theta[key] = flat[offset:offset + size].reshape(shape)
+            offset += size
+        return theta
+
+    def _table_jacobian(self, flat: jax.Array, chi: jax.Array):
+        width = len(self.model.states) + len(self.model.inputs)
+
+        def base(f: jax.Array) -> jax.Array:
+            return self._rollout(self._theta_of(f), chi).table[:, :width]
+
+        return base(flat), jax.jacfwd(base)(flat)
+
+    def _column_bounds(self, chi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lows = [self.design.lower[k].ravel() for k in self.design.init if k != "K"]
+        highs = [self.design.upper[k].ravel() for k in self.design.init if k != "K"]
+        lo, hi = np.concatenate(lows), np.concatenate(highs)
+        centre, radius = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        value, jac = self._jacobian(jnp.asarray(centre, jnp.float64),
+                                    jnp.asarray(chi, jnp.float64))
+        value, jac = np.asarray(value), np.asarray(jac)
+        spread = np.abs(jac) @ radius
+        pad = 1e-7 * (1.0 + np.abs(value) + spread)
+        return value - spread - pad, value + spread + pad
+
+    # -------------------------------------------------------------- one example
+    def example(self, chi: np.ndarray) -> Value:
+        """Add one copy of the dynamics for ``chi``; the encoded robustness of the spec."""
+        mission, model, milp = self.mission, self.model, self.milp
+        n, m, steps = len(model.states), len(model.inputs), mission.steps
+        x0, params, w = split_chi(mission, self.space, jnp.asarray(chi, jnp.float64))
+        A, B, E = (np.asarray(a, float) for a in
+                   jax.jit(model.linear, static_argnums=1)(params, mission.dt))
+        x0, w = np.asarray(x0), np.asarray(w)
+        lo, hi = self._column_bounds(chi)
+        x = np.empty((steps + 1, n), int)
+        u = np.empty((steps + 1, m), int)
+        for k in range(steps + 1):
+            for i in range(n):
+                if k == 0:
+                    x[k, i] = milp.var(float(x0[i]), float(x0[i]))
+                else:
+                    x[k, i] = milp.var(float(lo[k, i]), float(hi[k, i]))
+            for i in range(m):
+                u[k, i] = milp.var(float(lo[k, n + i]), float(hi[k, n + i]))
+        i0, i1, frac = self.lookup
+        for k in range(steps + 1):
+            wk = float(frac[k])
+
+            def ref(key: str, i: int, k=k, wk=wk) -> LinExpr:
+                ids = self.knot_vars[key]
+                out = LinExpr.var(int(ids[i0[k], i]), 1.0 - wk)
+                if wk:
+                    out = out + LinExpr.var(int(ids[i1[k], i]), wk)
+                return out
+
+            for i in range(m):
+                if self.K is None:
+                    law = ref("u", i)
+                else:
+                    law = ref("u_ref", i)
+                    for j in range(n):
+                        if self.K[i, j]:
+                            law = law - self.K[i, j] * (LinExpr.var(int(x[k, j])) - ref("x_ref", j))
+                milp.equal(LinExpr.var(int(u[k, i])) - law, 0.0)
+            if k < steps:
+                for i in range(n):
+                    row = LinExpr.var(int(x[k + 1, i]))
+                    for j in range(n):
+                        if A[i, j]:
+                            row = row - A[i, j] * LinExpr.var(int(x[k, j]))
+                    for j in range(m):
+                        if B[i, j]:
+                            row = row - B[i, j] * LinExpr.var(int(u[k, j]))
+                    milp.equal(row, float(E[i] @ w[k]))
+                for i in range(m):  # effort: e >= |u|
+                    bound = max(abs(lo[k, n + i]), abs(hi[k, n + i]))
+                    e = milp.var(0.0, bound)
+                    milp.at_most(LinExpr.var(int(u[k, i])) - LinExpr.var(e))
+                    milp.at_most(-LinExpr.var(int(u[k, i])) - LinExpr.var(e))
+                    self.effort_vars.append(e)
+        columns: dict[str, list[Bounded | float]] = {}
+        for i, name in enumerate(model.states):
+            columns[name] = [self._cell(int(x[k, i])) for k in range(steps + 1)]
+        for i, name in enumerate(model.inputs):
+            columns[name] = [self._cell(int(u[k, i])) for k in range(steps + 1)]
+        columns["t"] = [k * mission.dt for k in range(steps + 1)]
+        encoder = StlEncoder(milp, columns, mission.signals, steps + 1, mission.dt,
+                             facets=self.facets, text=mission.spec_text, source=mission.source)
+        return encoder.encode(mission.spec)[0]
+
+    def _cell(self, j: int) -> Bounded | float:
+        lo, hi = self.milp.lower[j], self.milp.upper[j]
+        if lo == hi:
+            return float(lo)
+        return Bounded(LinExpr.var(j), lo, hi)
+
+    def robustness_variable(self, tops: list[Value]) -> int | None:
+        """rho <= the spec's encoded robustness on every example (None if +inf on all)."""
+        if any(isinstance(v, float) and v == -math.inf for v in tops):
+            raise SpecError("the spec's robustness is -inf at t = 0 whatever the plan (for "
+                            "example `false`, or a past operator at t = 0): nothing to optimise")
+        finite = [v for v in tops if not isinstance(v, float) or math.isfinite(v)]
+        if not finite:
+            return None
+        hi = min(min(b.hi for b in v) if not isinstance(v, float) else v for v in finite)
+        rho = self.milp.var(-math.inf, hi)
+        for v in finite:
+            items = (Bounded(LinExpr(const=v), v, v),) if isinstance(v, float) else v
+            for b in items:
+                self.milp.at_most(LinExpr.var(rho) - b.expr)
+        return rho
+
+    # -------------------------------------------------------------- the plan
+    def theta(self, solution: MilpSolution) -> dict[str, np.ndarray]:
+        out: dict[str, np.ndarray] = {}
+        for key, init in self.design.init.items():
+            if key == "K":
+                out["K"] = np.asarray(self.K, float)
+            elif solution.has_solution:
+                values = solution.values[self.knot_vars[key]]
+                out[key] = np.clip(values, self.design.lower[key], self.design.upper[key])
+            else:
+                out[key] = np.asarray(init, float)
+        return out
+
+    def resimulate(self, theta: Mapping[str, np.ndarray], examples: np.ndarray) -> list[float]:
+        from ..mission.simulate import formula_fn
+
+        spec = formula_fn(self.mission)
+        th = {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
+
+        def one(chi: jax.Array) -> jax.Array:
+            return spec(self._rollout(th, chi).table)
+
+        values = jax.jit(jax.vmap(one))(jnp.asarray(examples, jnp.float64))
+        return [float(v) for v in np.asarray(values)]
