@@ -26,7 +26,7 @@ METHODS: dict[str, tuple[str, dict[str, Any]]] = {
 COLUMNS = [
     "mission", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
     "examples", "rounds", "effort", "compile_s", "optimise_s", "wall_s", "status",
-    "mip_status", "mip_gap", "mip_claimed_rho", "mip_binary", "mip_time_limit",
+    "mip_status", "mip_gap", "mip_claimed_rho", "mip_rho", "mip_binary", "mip_time_limit",
 ]
 
 #: The judge's seed for a trial is JUDGE_SEED_OFFSET + the trial's seed: never the planner's.
@@ -118,12 +118,13 @@ def _mip_columns(result) -> dict[str, Any]:
 
     report = result.mip
     if report is None:
-        return {k: None for k in ("mip_status", "mip_gap", "mip_claimed_rho", "mip_binary",
-                                  "mip_time_limit")}
+        return {k: None for k in ("mip_status", "mip_gap", "mip_claimed_rho", "mip_rho",
+                                  "mip_binary", "mip_time_limit")}
     return {
         "mip_status": report.status,
         "mip_gap": finite_or_none(report.gap),
         "mip_claimed_rho": finite_or_none(report.claimed_rho),
+        "mip_rho": finite_or_none(min(report.resimulated_rho)),
         "mip_binary": report.binary,
         "mip_time_limit": report.time_limit,
     }
@@ -159,9 +160,9 @@ def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
         mean_wall = statistics.mean(float(r["wall_s"]) for r in group)
         success = f"{sum(bool(r['success']) for r in group)}/{len(group)}"
         if any(r.get("mip_status") for r in group):
-            feasible = sum(r.get("mip_status") in ("optimal", "time-limit-feasible")
-                           for r in group)
-            success += f" ({feasible} solved or feasible)"
+            # the paper's "feasible": the MIP's plan satisfies the spec on its own examples
+            feasible = sum((r.get("mip_rho") or -1.0) > 0 for r in group)
+            success += f" ({feasible} satisfy their examples)"
         lines.append(
             f"| {key[0]} | {key[1]} | {success} "
             f"| {mean_wall:.1f} | {med('wall_s'):.1f} | {med('compile_s'):.1f} "

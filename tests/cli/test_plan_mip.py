@@ -9,8 +9,8 @@ import pytest
 
 pytest.importorskip("highspy")
 
-from tests.cli.test_plan import run  # noqa: E402
-from tests.planning.test_mip import REACH_AVOID  # noqa: E402
+from tests.cli.test_plan import run
+from tests.planning.test_mip import REACH_AVOID
 
 SCHEMA = Path(__file__).parents[2] / "stlcg_cli" / "schemas" / "plan.schema.json"
 FAST = "planner: {adversary_iterations: 20}\n"
@@ -33,7 +33,7 @@ def mip_plan(mission):
 
 
 def test_plan_mip_reports_the_solve(mip_plan):
-    out, summary, code = mip_plan
+    _out, summary, code = mip_plan
     mip = summary["mip"]
     assert mip["status"] == "optimal" and mip["has_solution"]
     assert mip["facets"] == 24 and mip["examples"] == 1
@@ -47,7 +47,7 @@ def test_plan_mip_reports_the_solve(mip_plan):
 
 def test_mip_plan_file_validates_and_verifies(mip_plan):
     jsonschema = pytest.importorskip("jsonschema")
-    out, summary, _ = mip_plan
+    out, _summary, _ = mip_plan
     doc = json.loads(out.read_text())
     jsonschema.validate(doc, json.loads(SCHEMA.read_text()))
     assert doc["method"] == "mip" and doc["mip"]["time_limit"] == 30
@@ -96,7 +96,8 @@ def test_bench_runs_mip_with_its_time_limit(mission, tmp_path):
     row = json.loads((tmp_path / "results.jsonl").read_text().splitlines()[0])
     assert row["method"] == "mip" and row["mip_status"] == "optimal"
     assert row["mip_time_limit"] == 20 and row["mip_binary"] > 0
-    assert "solved or feasible" in (tmp_path / "summary.md").read_text()
+    assert row["mip_rho"] >= row["mip_claimed_rho"] - 1e-6
+    assert "satisfy their examples" in (tmp_path / "summary.md").read_text()
     bad = run("bench", mission, "--methods", "mip", "--mip-time-limit", "1",
               "--mip-time-limit", "2", "-o", tmp_path, "--quiet")
     assert bad.exit_code == 2

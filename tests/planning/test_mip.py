@@ -12,12 +12,12 @@ import pytest
 
 pytest.importorskip("highspy")
 
-from stlcg_cli.errors import SpecError  # noqa: E402
-from stlcg_cli.mission.loader import load_mission, parse_mission  # noqa: E402
-from stlcg_cli.mission.simulate import robustness_fn  # noqa: E402
-from stlcg_cli.mission.spaces import exogenous_space  # noqa: E402
-from stlcg_cli.planning.mip import solve_mip  # noqa: E402
-from stlcg_cli.planning.planner import plan, settings_for  # noqa: E402
+from stlcg_cli.errors import SpecError
+from stlcg_cli.mission.loader import load_mission, parse_mission
+from stlcg_cli.mission.simulate import robustness_fn
+from stlcg_cli.mission.spaces import exogenous_space
+from stlcg_cli.planning.mip import solve_mip
+from stlcg_cli.planning.planner import plan, settings_for
 
 LINE = """
 name: line
@@ -157,7 +157,7 @@ def test_the_time_limit_is_honoured():
 
 
 def test_nonlinear_models_and_predicates_are_refused():
-    with pytest.raises(SpecError, match="linear dynamics.*'dubins'"):
+    with pytest.raises(SpecError, match=r"linear dynamics.*'dubins'"):
         solve_mip(load_mission("specs/turtlebot-loiter.yaml"), np.zeros((1, 3)))
     mission = line("F (sin(px) >= 0.5)")
     with pytest.raises(SpecError, match=r"sin\(\) of a signal") as err:

@@ -11,16 +11,16 @@ from hypothesis import strategies as st
 
 pytest.importorskip("highspy")
 
-from stlcg_cli.planning.milp import LinExpr, Milp  # noqa: E402
-from stlcg_cli.planning.mip_encode import (  # noqa: E402
+from stlcg_cli.planning.milp import LinExpr, Milp
+from stlcg_cli.planning.mip_encode import (
     Bounded,
     NotEncodableError,
     StlEncoder,
     value_at,
 )
-from stlcg_cli.stl.parser import parse_formula  # noqa: E402
-from tests.stl.reference import exact_trace  # noqa: E402
-from tests.stl.strategies import scenarios  # noqa: E402
+from stlcg_cli.stl.parser import parse_formula
+from tests.stl.reference import exact_trace
+from tests.stl.strategies import scenarios
 
 
 def pinned_encoder(signals: dict[str, np.ndarray], dt: float, box: float = 3.0, facets=16):
@@ -137,7 +137,7 @@ def test_abs_max_min_are_encoded_exactly():
 ])
 def test_nonlinear_predicates_are_refused_with_their_location(text, why):
     signals = {s: np.zeros(3) for s in "xy"}
-    milp, enc = pinned_encoder(signals, 1.0)
+    _milp, enc = pinned_encoder(signals, 1.0)
     enc.text = f"F ({text})"
     with pytest.raises(NotEncodableError) as err:
         enc.encode(parse_formula(enc.text))
