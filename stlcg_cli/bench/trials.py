@@ -27,6 +27,7 @@ COLUMNS = [
     "mission", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
     "examples", "rounds", "effort", "compile_s", "optimise_s", "wall_s", "status",
     "mip_status", "mip_gap", "mip_claimed_rho", "mip_rho", "mip_binary", "mip_time_limit",
+    "certified", "certify_lower", "certify_upper", "certify_s",
 ]
 
 #: The judge's seed for a trial is JUDGE_SEED_OFFSET + the trial's seed: never the planner's.
@@ -39,6 +40,7 @@ class Trial:
     method: str  # a key of METHODS
     seed: int
     options: tuple[tuple[str, Any], ...] = ()  # planner overrides, e.g. mip_time_limit
+    certify: float | None = None  # certify the plan with this time limit (s); None: do not
 
     def key(self, mission_name: str) -> tuple[str, str, int]:
         return (mission_name, self.method, self.seed)
@@ -93,6 +95,7 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     verdict = judge(theta, np.random.default_rng(JUDGE_SEED_OFFSET + trial.seed))
     if plans_dir is not None:
         write_plan(result, Path(plans_dir) / f"{mission.name}-{trial.method}-{trial.seed}.json")
+    certified = _certify_columns(mission, theta, trial)
     return {
         "mission": mission.name,
         "method": trial.method,
@@ -109,6 +112,30 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
         "wall_s": wall,
         "status": result.status,
         **_mip_columns(result),
+        **certified,
+    }
+
+
+def _certify_columns(mission, theta, trial: Trial) -> dict[str, Any]:
+    """The certifier's verdict on the plan (None when not asked for)."""
+    if trial.certify is None:
+        return {"certified": None, "certify_lower": None, "certify_upper": None,
+                "certify_s": None}
+    from ..certify import certify_plan
+    from ..errors import SpecError
+    from ..io import finite_or_none
+
+    try:
+        result = certify_plan(mission, theta, time_limit=trial.certify,
+                              seed=JUDGE_SEED_OFFSET + trial.seed)
+    except SpecError as err:  # a model the interval engine cannot bound
+        return {"certified": f"unsupported: {err}", "certify_lower": None,
+                "certify_upper": None, "certify_s": None}
+    return {
+        "certified": result.verdict,
+        "certify_lower": finite_or_none(result.lower),
+        "certify_upper": finite_or_none(result.upper),
+        "certify_s": result.seconds,
     }
 
 
@@ -163,6 +190,8 @@ def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
             # the paper's "feasible": the MIP's plan satisfies the spec on its own examples
             feasible = sum((r.get("mip_rho") or -1.0) > 0 for r in group)
             success += f" ({feasible} satisfy their examples)"
+        if any(r.get("certified") for r in group):
+            success += f", {sum(r.get('certified') == 'certified' for r in group)} certified"
         lines.append(
             f"| {key[0]} | {key[1]} | {success} "
             f"| {mean_wall:.1f} | {med('wall_s'):.1f} | {med('compile_s'):.1f} "

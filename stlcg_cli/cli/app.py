@@ -6,6 +6,7 @@ import typer
 
 from .. import __version__
 from .bench_cmd import bench
+from .certify_cmd import certify
 from .check import check
 from .eval_cmd import eval_
 from .falsify_cmd import falsify
@@ -19,7 +20,8 @@ app = typer.Typer(
     name="stlplan",
     help="Robust planning from Signal Temporal Logic specifications.\n\n"
     "Exit codes: 0 ok / spec satisfied, 1 spec violated or counterexample found, "
-    "2 bad input, 3 solver or numerical failure.",
+    "2 bad input, 3 solver or numerical failure, 4 certification inconclusive (budget ran "
+    "out).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -45,6 +47,7 @@ app.command("eval")(eval_)
 app.command("plan")(plan)
 app.command("falsify")(falsify)
 app.command("verify")(verify)
+app.command("certify")(certify)
 app.command("simulate")(simulate)
 app.command("models")(models)
 app.command("bench")(bench)

@@ -27,6 +27,10 @@ def bench(
         "--mip-time-limit", help="mip's solver time limit in seconds: once for every mission, "
         "or once per mission in order (default: each mission's planner.mip_time_limit, "
         "else 60).")] = None,
+    certify: Annotated[bool, typer.Option("--certify", help="Also certify every plan over "
+                       "the whole chi box (columns certified, certify_lower, ...).")] = False,
+    certify_time_limit: Annotated[float, typer.Option(help="Time limit of each certification "
+                                  "in seconds.")] = 60.0,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
@@ -56,8 +60,11 @@ def bench(
             return ()
         return (("mip_time_limit", float(limits[index if len(limits) > 1 else 0])),)
 
-    trials = [Trial(str(m), method, s, options(i, method)) for i, m in enumerate(missions)
-              for method in method_list for s in seed_list]
+    if certify and not certify_time_limit > 0:
+        raise SpecError("--certify-time-limit must be positive")
+    limit = certify_time_limit if certify else None
+    trials = [Trial(str(m), method, s, options(i, method), limit)
+              for i, m in enumerate(missions) for method in method_list for s in seed_list]
     if quiet or not sys.stderr.isatty():
         run_bench(trials, output, workers=workers, scheduler=scheduler)
     else:

@@ -17,6 +17,7 @@ OK = 0  #: success; the spec is satisfied
 VIOLATED = 1  #: the spec is violated, or a counterexample was found
 BAD_INPUT = 2  #: bad input: a spec, trace, mission or plan that cannot be used
 FAILURE = 3  #: solver or numerical failure
+INCONCLUSIVE = 4  #: certification ran out of budget before proving or refuting the spec
 
 F = TypeVar("F", bound=Callable[..., Any])
 

@@ -36,3 +36,42 @@ def round_progress(total: int, quiet: bool) -> Iterator:
             )
 
         yield update
+
+
+@contextmanager
+def box_progress(quiet: bool, after: float = 2.0) -> Iterator:
+    """Yield a callback(boxes, lower, upper) that shows branch and bound's progress, once it
+    has run for ``after`` seconds (short runs print nothing)."""
+    if quiet or not sys.stderr.isatty():
+        yield lambda boxes, lower, upper: None
+        return
+    import time
+
+    from rich.console import Console
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    start = time.perf_counter()
+    bar = Progress(
+        SpinnerColumn(),
+        TextColumn("[bold]certifying[/bold] {task.description}"),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    )
+    task = None
+
+    def update(boxes: int, lower: float, upper: float) -> None:
+        nonlocal task
+        if task is None:
+            if time.perf_counter() - start < after:
+                return
+            bar.start()
+            task = bar.add_task("", total=None)
+        bar.update(task, description=f"{boxes} boxes, lower {lower:.4g}, upper {upper:.4g}, "
+                   f"gap {upper - lower:.3g}")
+
+    try:
+        yield update
+    finally:
+        if task is not None:
+            bar.stop()

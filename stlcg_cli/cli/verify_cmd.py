@@ -26,12 +26,25 @@ def verify(
     allow_outside: Annotated[bool, typer.Option("--allow-outside", help="Accept --chi values "
                              "outside their boxes.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+    certify: Annotated[bool, typer.Option("--certify", help="Also prove or refute the spec "
+                       "over the whole chi box (as `stlplan certify`).")] = False,
+    max_boxes: Annotated[int, typer.Option("--max-boxes", help="With --certify: most boxes "
+                                           "to bound.")] = 20000,
+    time_limit: Annotated[float, typer.Option("--time-limit", help="With --certify: seconds "
+                                              "before giving up.")] = 60.0,
 ) -> None:
-    """Check the plan exactly. Exit 0 if every evaluated chi satisfies the spec, 1 if not."""
+    """Check the plan exactly. Exit 0 if every evaluated chi satisfies the spec, 1 if not.
+
+    With --certify: exit 0 only if certified, 1 if any chi violates it, 4 if inconclusive.
+    """
     from ..errors import SpecError
 
     if samples < 0:
         raise SpecError(f"--samples must be >= 0, got {samples}")
+    if certify:
+        from .certify_cmd import check_budget
+
+        check_budget(max_boxes, 0.0, time_limit)
     from .jaxsetup import init_jax
     from .simulate_cmd import parse_assignments
 
@@ -99,6 +112,17 @@ def verify(
         }
         ok = ok and bool(np.all(rho > 0))
     report["satisfied"] = ok
+    code = OK if ok else VIOLATED
+    if certify:
+        from ..certify import certify_document
+        from .certify_cmd import VERDICT_CODES, run_certify
+
+        result = run_certify(loaded, max_boxes=max_boxes, tolerance=0.0, time_limit=time_limit,
+                             seed=seed, quiet=as_json)
+        report["certify"] = certify_document(result)
+        if code == OK:
+            code = VERDICT_CODES[result.verdict]
+        report["satisfied"] = ok and result.verdict != "violated"
     from ..io import dumps
 
     if as_json:
@@ -115,4 +139,8 @@ def verify(
             print(f"{s['count']} random chi: min {s['min']:.6g}, mean {s['mean']:.6g}, "
                   f"{100 * s['fraction_satisfied']:.1f}% satisfied; worst is sample "
                   f"{s['worst_index']}, closest to failing at t = {s['closest_time']:g} s")
-    raise typer.Exit(OK if ok else VIOLATED)
+        if certify:
+            from .certify_cmd import summary_lines
+
+            print("certify: " + "\n".join(summary_lines(report["certify"])))
+    raise typer.Exit(code)

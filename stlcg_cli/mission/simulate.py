@@ -55,10 +55,6 @@ def per_step(knot_values: jax.Array, lookup) -> jax.Array:
     return (1 - w) * knot_values[i0] + w * knot_values[i1]
 
 
-_reference_lookup = reference_lookup  # TODO(merge): remove once every caller uses the public name
-_per_step = per_step
-
-
 def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
     """(theta, chi) -> Rollout for this mission; pure, jit/vmap/grad-able."""
     model = mission.model

@@ -113,3 +113,24 @@ def test_unreachable_scheduler_is_bad_input(mission, tmp_path):
     with pytest.raises(SpecError, match="cannot reach the Dask scheduler"):
         run_bench([Trial(str(mission), "nominal", 0)], tmp_path / "x",
                   scheduler="tcp://127.0.0.1:9", connect_timeout=2.0)
+
+
+def test_bench_certify_column_agrees_with_the_judge(mission, tmp_path):
+    out = tmp_path / "certify"
+    result = CliRunner().invoke(app, ["bench", str(mission), "--methods", "nominal,cg",
+                                      "--seeds", "0", "-o", str(out), "--quiet", "--certify",
+                                      "--certify-time-limit", "30"])
+    assert result.exit_code == 0, result.output
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert {r["method"] for r in rows} == {"nominal", "cg"}
+    for r in rows:
+        assert r["certified"] in ("certified", "violated", "inconclusive")
+        assert r["certify_lower"] <= r["certify_upper"] + 1e-12
+        if r["certified"] == "certified":  # a proof over the box: no judge can break it
+            assert r["success"] and r["certify_lower"] > 0
+            assert r["judge_rho"] >= r["certify_lower"] - 1e-9
+        if not r["success"]:
+            assert r["certified"] != "certified"
+    nominal = next(r for r in rows if r["method"] == "nominal")
+    assert nominal["certified"] == "violated"  # the judge broke it, so certify must too
+    assert "certified" in (out / "summary.md").read_text()

@@ -1,0 +1,185 @@
+"""Bounds on a plan's robustness over a box of chi: predicate tables, then the formula tree.
+
+Two engines bound the base columns (states, inputs, t) over a box centre +- radius:
+
+* ``affine``: when the closed loop is affine in chi, exact affine forms (see ``affine``);
+  the per-plan data is the fitted ``AffineLoop``;
+* ``interval``: otherwise, the step function interpreted on intervals (see ``stepbounds``);
+  the per-plan data is theta.
+
+Either gives bounds on every predicate's margin at every step, and ``intervals`` turns those
+into bounds on the spec's robustness. ``BoxBounder`` is built once per mission; every method
+is a pure JAX function of (engine data, centre, radius), so it jits and vmaps over boxes, and
+one compiled program serves every plan of the mission.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..mission.model import Mission
+from ..mission.spaces import Theta, exogenous_space
+from ..stl import ast
+from ..stl.printer import format_formula
+from .affine import AffineFitter, structurally_affine
+from .exprbounds import ExpressionBounder, to_pair
+from .inclusion import Pair
+from .intervals import collect_predicates, formula_bounds
+from .stepbounds import interval_rollout_fn
+
+AFFINE = "affine"
+INTERVAL = "interval"
+
+
+@dataclass(frozen=True)
+class Limiting:
+    """Where the lower bound of a box comes from: the active predicate and time step."""
+
+    predicate: str  # the predicate's text
+    time: float  # seconds
+    step: int
+    side: str  # "lower" (the predicate's lower bound limits) or "upper" (under a negation)
+    formula: str | None  # the named formula with the lowest lower bound, if any
+    formulas: dict[str, float]  # lower bound of every named formula on the box
+
+
+class BoxBounder:
+    """Sound bounds on the robustness of a mission's plans over boxes of chi."""
+
+    def __init__(self, mission: Mission) -> None:
+        self.mission = mission
+        self.space = exogenous_space(mission)
+        self.n = mission.steps + 1
+        model = mission.model
+        self.base_names = [*model.states, *model.inputs, "t"]
+        self.predicates: list[ast.Predicate] = collect_predicates(
+            [mission.spec, *mission.formulas.values()]
+        )
+        self._fitter = AffineFitter(mission) if structurally_affine(mission) else None
+        self._rollout = None
+        source = mission.source
+        self.spec_bounds = formula_bounds(
+            mission.spec, self.predicates, mission.dt, text=mission.spec_text, source=source
+        )
+        self.named_bounds = {
+            name: formula_bounds(f, self.predicates, mission.dt, source=source)
+            for name, f in mission.formulas.items()
+        }
+        self._explain: dict[str, Any] = {}
+
+    def prepare(self, theta: Theta, *, seed: int = 0) -> tuple[str, Any]:
+        """The engine for this plan and its data: (AFFINE, AffineLoop) or (INTERVAL, theta)."""
+        if self._fitter is not None:
+            loop = self._fitter(theta, seed=seed)
+            if loop is not None:
+                return AFFINE, loop
+        if self._rollout is None:
+            self._rollout = interval_rollout_fn(self.mission)
+        return INTERVAL, theta
+
+    # ------------------------------------------------------------------ per box
+
+    def predicate_tables(
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+    ) -> Pair:
+        """(P_lo, P_hi), each (n_predicates, N): bounds on every predicate margin."""
+        if engine == AFFINE:
+            leaves = dict(zip(self.base_names, data.forms(centre, radius)))
+        else:
+            lo, hi = self._rollout(data, centre - radius, centre + radius)
+            leaves = {name: (lo[:, c], hi[:, c]) for c, name in enumerate(self.base_names)}
+        bounder = ExpressionBounder(leaves, self.mission.signals, self.n)
+        rows_lo, rows_hi = [], []
+        for pred in self.predicates:
+            left, right = bounder.form(pred.left), bounder.form(pred.right)
+            greater = pred.rel in (">", ">=")
+            margin = bounder.binary("-", left, right) if greater else bounder.binary(
+                "-", right, left
+            )
+            lo, hi = to_pair(margin, self.n)
+            rows_lo.append(lo)
+            rows_hi.append(hi)
+        if not rows_lo:
+            empty = jnp.zeros((0, self.n), centre.dtype)
+            return empty, empty
+        return jnp.stack(rows_lo), jnp.stack(rows_hi)
+
+    def lower(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array) -> jax.Array:
+        """A lower bound on the spec's robustness at t = 0 over the box (NaN read as -inf)."""
+        P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
+        value = self.spec_bounds(P_lo, P_hi)[0][0]
+        return jnp.where(jnp.isnan(value), -jnp.inf, value)
+
+    def bounds(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array) -> Pair:
+        """(lower, upper) bounds on the spec's robustness at t = 0 over the box."""
+        P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
+        lo, hi = self.spec_bounds(P_lo, P_hi)
+        return (
+            jnp.where(jnp.isnan(lo[0]), -jnp.inf, lo[0]),
+            jnp.where(jnp.isnan(hi[0]), jnp.inf, hi[0]),
+        )
+
+    def lower_and_split_scores(
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+    ) -> Pair:
+        """The lower bound and, per dimension, |dL/d radius_j| * radius_j: how much shrinking
+        that side of the box would raise the bound, to first order.
+
+        The interval engine returns zero scores (the search then splits the widest side):
+        differentiating an interval rollout costs far more to compile than it saves.
+        """
+        if engine != AFFINE:
+            return self.lower(engine, data, centre, radius), jnp.zeros_like(radius)
+        value, grad = jax.value_and_grad(
+            lambda r: self.lower(engine, data, centre, r)
+        )(radius)
+        score = jnp.where(jnp.isfinite(grad), jnp.abs(grad) * radius, 0.0)
+        return value, score
+
+    def _explain_box(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array):
+        """d(lower bound)/d(predicate bound tables), and every named formula's lower bound."""
+        P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
+
+        def spec_lower(a: jax.Array, b: jax.Array) -> jax.Array:
+            return self.spec_bounds(a, b)[0][0]
+
+        g_lo, g_hi = jax.grad(spec_lower, argnums=(0, 1))(P_lo, P_hi)
+        named = [fb(P_lo, P_hi)[0][0] for fb in self.named_bounds.values()]
+        return g_lo, g_hi, jnp.stack(named) if named else jnp.zeros((0,), P_lo.dtype)
+
+    def limiting(self, engine: str, data: Any, lo: np.ndarray, hi: np.ndarray) -> Limiting:
+        """Which predicate, at which step, sets the lower bound on this box."""
+        if engine not in self._explain:
+            self._explain[engine] = jax.jit(
+                lambda d, c, r: self._explain_box(engine, d, c, r)
+            )
+        g_lo, g_hi, named = self._explain[engine](data, *box_centre_radius(lo, hi))
+        g_lo, g_hi = np.abs(np.nan_to_num(np.asarray(g_lo))), np.abs(np.nan_to_num(g_hi))
+        formulas = {name: float(v) for name, v in zip(self.named_bounds, np.asarray(named))}
+        worst = min(formulas, key=formulas.get) if formulas else None
+        if not self.predicates or max(g_lo.max(), g_hi.max()) <= 0:
+            return Limiting("", 0.0, 0, "lower", worst, formulas)
+        side = "lower" if g_lo.max() >= g_hi.max() else "upper"
+        table = g_lo if side == "lower" else g_hi
+        row, step = np.unravel_index(int(np.argmax(table)), table.shape)
+        return Limiting(
+            predicate=format_formula(self.predicates[row]),
+            time=float(step * self.mission.dt),
+            step=int(step),
+            side=side,
+            formula=worst,
+            formulas=formulas,
+        )
+
+
+def box_centre_radius(lo: jax.Array, hi: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Centre and a radius that covers [lo, hi] despite rounding of the centre."""
+    lo, hi = jnp.asarray(lo), jnp.asarray(hi)
+    centre = 0.5 * (lo + hi)
+    radius = jnp.maximum(hi - centre, centre - lo) * (1.0 + 1e-12)
+    return centre, radius

@@ -1,0 +1,329 @@
+"""Branch and bound over the chi box: a sound lower bound L and an attained upper bound U.
+
+The box is split into sub-boxes kept in a priority queue ordered by their lower bound; each
+round pops the worst ones, splits each in two along the dimension whose shrinking most raises
+its bound (first-order estimate from the bound's gradient; the widest normalised side when the
+gradient says nothing) and bounds all children in one vmapped, jitted call, which also
+evaluates the exact robustness at every child's centre. U is the lowest exact robustness seen
+(box centres, the box corners, a random sample and the falsifier's worst case), so
+L <= min over the box of rho <= U holds throughout. A child never gets a lower bound below
+its parent's (the parent's bound holds on it), so L never decreases; children whose bound is
+at least U cannot hold the minimum and are dropped (their bound is remembered).
+
+Verdicts: ``certified`` when L > 0, ``violated`` when U < 0 (the chi attaining U is the
+counterexample), otherwise ``inconclusive``. The search stops as soon as the verdict is known,
+or, with a positive ``tolerance``, once U - L <= tolerance (it goes on tightening after the
+verdict); the box budget and the time limit stop it in any case.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..mission.model import Mission
+from ..mission.spaces import Theta
+from ..planning.falsify import Falsifier, FalsifySettings
+from ..planning.problem import corners, make_problem, sample_uniform
+from .boxbounds import BoxBounder, Limiting, box_centre_radius
+
+CERTIFIED = "certified"
+VIOLATED = "violated"
+INCONCLUSIVE = "inconclusive"
+
+#: Children bounded per vmapped call (half as many boxes are split per round).
+BATCH = 64
+
+
+@dataclass(frozen=True)
+class CertifyResult:
+    """The outcome of ``certify_plan``.
+
+    ``lower`` is a sound lower bound on min over the chi box of the exact robustness,
+    ``upper`` the lowest exact robustness found (attained at ``upper_chi``).
+    """
+
+    verdict: str  # certified | violated | inconclusive
+    lower: float
+    upper: float
+    boxes: int  # boxes bounded (the root included)
+    seconds: float
+    stop: str  # certified | violated | tolerance | max-boxes | time-limit | exhausted
+    method: str  # affine | interval
+    worst_lo: np.ndarray  # the box holding the worst lower bound
+    worst_hi: np.ndarray
+    upper_chi: np.ndarray
+    limiting: Limiting
+    names: tuple[str, ...]  # chi component names
+
+    @property
+    def gap(self) -> float:
+        return self.upper - self.lower
+
+    @property
+    def counterexample(self) -> np.ndarray | None:
+        """The chi with negative robustness, when the verdict is ``violated``."""
+        return self.upper_chi if self.verdict == VIOLATED else None
+
+
+def _verdict(lower: float, upper: float) -> str | None:
+    if lower > 0:
+        return CERTIFIED
+    if upper < 0:
+        return VIOLATED
+    return None
+
+
+def _split(lo: np.ndarray, hi: np.ndarray, dim: int) -> tuple[tuple, tuple]:
+    mid = 0.5 * (lo[dim] + hi[dim])
+    left_hi, right_lo = hi.copy(), lo.copy()
+    left_hi[dim] = mid
+    right_lo[dim] = mid
+    return (lo, left_hi), (right_lo, hi)
+
+
+def _choose(score: np.ndarray, lo: np.ndarray, hi: np.ndarray, width: np.ndarray) -> int:
+    """The dimension to split: the highest score, else the widest normalised side; -1 if the
+    box cannot be split."""
+    side = np.where(width > 0, (hi - lo) / np.where(width > 0, width, 1.0), 0.0)
+    if side.size == 0 or side.max() <= 0:
+        return -1
+    if np.isfinite(score).all() and score.max() > 0:
+        return int(np.argmax(np.where(side > 0, score, -1.0)))
+    return int(np.argmax(side))
+
+
+class _Program:
+    """Everything compiled for one mission (not one plan): the bounds per engine, the exact
+    robustness and the falsifier, all taking theta (or the affine fit) as an argument."""
+
+    def __init__(self, mission: Mission, smoothing: float) -> None:
+        self.bounder = BoxBounder(mission)
+        self.problem = make_problem(mission, smoothing)
+        self.exact = jax.jit(jax.vmap(self.problem.rho_exact, in_axes=(None, 0)))
+        self._batched: dict[str, Callable] = {}
+        self._falsifier: Falsifier | None = None
+
+    def batched(self, engine: str) -> Callable:
+        """(data, theta, lo (B, d), hi (B, d)) -> lower bounds, split scores, rho at centres."""
+        if engine not in self._batched:
+            bounder, problem = self.bounder, self.problem
+
+            def one(data, theta: Theta, lo: jax.Array, hi: jax.Array):
+                centre, radius = box_centre_radius(lo, hi)
+                value, score = bounder.lower_and_split_scores(engine, data, centre, radius)
+                rho_c = problem.rho_exact(theta, centre)
+                return value, score, jnp.where(jnp.isnan(rho_c), -jnp.inf, rho_c)
+
+            self._batched[engine] = jax.jit(jax.vmap(one, in_axes=(None, None, 0, 0)))
+        return self._batched[engine]
+
+    def falsifier(self) -> Falsifier:
+        if self._falsifier is None:
+            self._falsifier = Falsifier(self.problem, FalsifySettings())
+        return self._falsifier
+
+
+#: Compiled programs of recently certified missions, keyed by their text (plans of one mission,
+#: e.g. a benchmark's seeds, share one compilation).
+_PROGRAMS: dict[tuple, tuple[Mission, _Program]] = {}
+_KEEP = 4
+
+
+def _program(mission: Mission, smoothing: float) -> _Program:
+    key = (mission.text, float(smoothing)) if mission.text else (
+        id(mission), float(smoothing))
+    hit = _PROGRAMS.get(key)
+    if hit is not None:
+        return hit[1]
+    program = _Program(mission, smoothing)
+    if len(_PROGRAMS) >= _KEEP:
+        _PROGRAMS.pop(next(iter(_PROGRAMS)))
+    _PROGRAMS[key] = (mission, program)
+    return program
+
+
+class Certifier:
+    """The certifier of one plan: its engine (affine or interval) and data, ready to run.
+
+    Build once, run with several budgets (each run starts afresh from the whole box).
+    """
+
+    def __init__(
+        self, mission: Mission, theta: Theta, *, seed: int = 0, smoothing: float = 1000.0
+    ) -> None:
+        if not jax.config.jax_enable_x64:
+            raise ValueError("certification needs float64: call "
+                             "jax.config.update('jax_enable_x64', True) first")
+        self.mission = mission
+        self.theta = {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
+        self.seed = seed
+        self.program = _program(mission, smoothing)
+        self.bounder = self.program.bounder
+        self.problem = self.program.problem
+        self.engine, self.data = self.bounder.prepare(self.theta, seed=seed)
+
+    def evaluate(self, boxes: list[tuple[np.ndarray, np.ndarray]]):
+        """Lower bounds, split scores and exact robustness at the centres of up to BATCH boxes."""
+        count = len(boxes)
+        los = np.stack([b[0] for b in boxes] + [boxes[0][0]] * (BATCH - count))
+        his = np.stack([b[1] for b in boxes] + [boxes[0][1]] * (BATCH - count))
+        value, score, rho_c = self.program.batched(self.engine)(
+            self.data, self.theta, jnp.asarray(los), jnp.asarray(his)
+        )
+        return np.asarray(value)[:count], np.asarray(score)[:count], np.asarray(rho_c)[:count]
+
+    def initial_upper(self, rng: np.random.Generator, falsify: bool) -> tuple[float, np.ndarray]:
+        """The lowest exact robustness at the nominal chi, the centre, corners, a uniform
+        sample and (with ``falsify``) the falsifier's worst case."""
+        space = self.problem.chi
+        cands = np.concatenate([
+            space.nominal[None],
+            (0.5 * (space.lower + space.upper))[None],
+            corners(space, rng, 256),
+            sample_uniform(space, rng, 256),
+        ])
+        rho = np.asarray(self.program.exact(self.theta, jnp.asarray(cands)))
+        rho = np.where(np.isnan(rho), -np.inf, rho)
+        best = int(np.argmin(rho))
+        upper, chi = float(rho[best]), cands[best]
+        if falsify and upper >= 0 and space.size:
+            found = self.program.falsifier()(self.theta, rng)
+            if math.isnan(found.rho) or found.rho < upper:
+                upper = -math.inf if math.isnan(found.rho) else float(found.rho)
+                chi = found.chi
+        return upper, chi
+
+    def run(
+        self,
+        *,
+        max_boxes: int = 20000,
+        tolerance: float = 0.0,
+        time_limit: float = 60.0,
+        falsify: bool = True,
+        progress: Callable[[int, float, float], None] | None = None,
+        start: float | None = None,
+    ) -> CertifyResult:
+        """Branch and bound from the whole box (see the module docstring)."""
+        start = time.perf_counter() if start is None else start
+        space = self.problem.chi
+        width = space.upper - space.lower
+        upper, upper_chi = self.initial_upper(np.random.default_rng(self.seed), falsify)
+        counter = itertools.count()
+        heap: list[tuple[float, int, np.ndarray, np.ndarray, int]] = []
+        pruned_floor = math.inf
+        pruned_box: tuple[np.ndarray, np.ndarray] | None = None
+
+        def push(lo, hi, value, score) -> None:
+            nonlocal pruned_floor, pruned_box
+            if value >= upper:  # cannot hold anything below U
+                if value < pruned_floor:
+                    pruned_floor, pruned_box = value, (lo, hi)
+                return
+            heapq.heappush(heap, (value, next(counter), lo, hi, _choose(score, lo, hi, width)))
+
+        def note_centres(rho_c: np.ndarray, centres: np.ndarray) -> None:
+            nonlocal upper, upper_chi
+            i = int(np.argmin(rho_c))
+            if rho_c[i] < upper:
+                upper, upper_chi = float(rho_c[i]), centres[i]
+
+        def global_lower() -> float:
+            return min(heap[0][0] if heap else math.inf, pruned_floor)
+
+        root = (space.lower.copy(), space.upper.copy())
+        value, score, rho_c = self.evaluate([root])
+        note_centres(rho_c, (0.5 * (root[0] + root[1]))[None])
+        boxes = 1
+        push(*root, float(value[0]), score[0])
+        while True:
+            lower = global_lower()
+            stop = _verdict(lower, upper)
+            if stop is not None and tolerance <= 0:
+                break
+            if upper - lower <= tolerance:
+                stop = "tolerance"
+                break
+            if boxes + 2 > max_boxes:
+                stop = "max-boxes"
+                break
+            if time.perf_counter() - start >= time_limit:
+                stop = "time-limit"
+                break
+            parents = []
+            while heap and len(parents) < min(BATCH // 2, (max_boxes - boxes) // 2):
+                entry = heapq.heappop(heap)
+                if entry[4] < 0:  # a point: its bound cannot improve; keep it aside
+                    if entry[0] < pruned_floor:
+                        pruned_floor, pruned_box = entry[0], (entry[2], entry[3])
+                    continue
+                parents.append(entry)
+            if not parents:
+                stop = "exhausted"
+                break
+            children = [
+                (child, value_p)
+                for value_p, _, lo, hi, dim in parents
+                for child in _split(lo, hi, dim)
+            ]
+            value, score, rho_c = self.evaluate([c for c, _ in children])
+            boxes += len(children)
+            note_centres(rho_c, np.stack([0.5 * (c[0] + c[1]) for c, _ in children]))
+            for i, ((lo, hi), value_p) in enumerate(children):
+                # a child lies inside its parent, so the parent's bound holds on it too
+                push(lo, hi, max(float(value[i]), value_p), score[i])
+            if progress is not None:
+                progress(boxes, global_lower(), upper)
+
+        lower = global_lower()
+        worst_lo, worst_hi = root
+        if heap and not (pruned_box is not None and pruned_floor < heap[0][0]):
+            worst_lo, worst_hi = heap[0][2], heap[0][3]
+        elif pruned_box is not None:
+            worst_lo, worst_hi = pruned_box
+        return CertifyResult(
+            verdict=_verdict(lower, upper) or INCONCLUSIVE,
+            lower=float(lower),
+            upper=float(upper),
+            boxes=boxes,
+            seconds=time.perf_counter() - start,
+            stop=stop,
+            method=self.engine,
+            worst_lo=np.asarray(worst_lo),
+            worst_hi=np.asarray(worst_hi),
+            upper_chi=np.asarray(upper_chi),
+            limiting=self.bounder.limiting(self.engine, self.data, worst_lo, worst_hi),
+            names=tuple(space.names),
+        )
+
+
+def certify_plan(
+    mission: Mission,
+    theta: Theta,
+    *,
+    max_boxes: int = 20000,
+    tolerance: float = 0.0,
+    time_limit: float = 60.0,
+    seed: int = 0,
+    smoothing: float = 1000.0,
+    falsify: bool = True,
+    progress: Callable[[int, float, float], None] | None = None,
+) -> CertifyResult:
+    """Bound min over the chi box of the plan's exact robustness from both sides.
+
+    ``time_limit`` counts from this call (compilation included); ``falsify`` runs the
+    falsifier (default settings) for a good U from the start; ``smoothing`` is the k its
+    local searches follow; ``progress(boxes, lower, upper)`` is called after every batch.
+    """
+    start = time.perf_counter()
+    certifier = Certifier(mission, theta, seed=seed, smoothing=smoothing)
+    return certifier.run(max_boxes=max_boxes, tolerance=tolerance, time_limit=time_limit,
+                         falsify=falsify, progress=progress, start=start)
