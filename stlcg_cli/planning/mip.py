@@ -131,7 +131,6 @@ def solve_mip(
         claimed = math.inf if rho is None else float(solution.values[rho])
         claimed = min(claimed, *(value_at(v, solution.values) for v in tops))
     resimulated = builder.resimulate(theta, np.atleast_2d(examples))
-    levels = max(len(mission.model.states) - 1, 1)
     report = MipReport(
         status=solution.status,
         has_solution=solution.has_solution,
@@ -152,7 +151,7 @@ def solve_mip(
         solver=solution.solver,
         norm_error=(f"norms are polygons with {facets} sides per plane: a norm of d arguments "
                     f"is over- or under-estimated by at most a factor cos(pi/{facets})^(d-1) "
-                    f"= {math.cos(math.pi / facets) ** min(levels, 2):.5f} for d = 3, always "
+                    f"= {math.cos(math.pi / facets) ** 2:.5f} for d = 3, always "
                     "in the direction that keeps the MILP's robustness a lower bound"),
     )
     return MipPlan(theta, report)
@@ -185,6 +184,7 @@ class _Builder:
             self.knot_vars[key] = ids
         self._rollout = rollout_fn(mission)
         self._jacobian = jax.jit(self._table_jacobian)
+        self._linear = jax.jit(self.model.linear, static_argnums=1)
 
     # -------------------------------------------------------------- bounds from the Jacobian
     def _theta_of(self, flat: jax.Array) -> Theta:
@@ -227,7 +227,7 @@ class _Builder:
         n, m, steps = len(model.states), len(model.inputs), mission.steps
         x0, params, w = split_chi(mission, self.space, jnp.asarray(chi, jnp.float64))
         A, B, E = (np.asarray(a, float) for a in
-                   jax.jit(model.linear, static_argnums=1)(params, mission.dt))
+                   self._linear(params, mission.dt))
         x0, w = np.asarray(x0), np.asarray(w)
         lo, hi = self._column_bounds(chi)
         x = np.empty((steps + 1, n), int)
