@@ -262,3 +262,60 @@ def children(node: Formula) -> tuple[Formula, ...]:
     if isinstance(node, (Implies, Iff, *BINARY_TEMPORAL)):
         return (node.left, node.right)
     return ()
+
+
+# ----------------------------------------------------------------------------- surface syntax
+# Nodes the parser builds for regions and quantifiers; ``stl.desugar`` replaces them by the
+# formulas above before a formula leaves the parser, so nothing else ever sees them.
+
+
+@dataclass(frozen=True)
+class RegionTest:
+    """``inside(region)`` (``inside=True``) or ``outside(region)``, by region or variable name."""
+
+    inside: bool
+    region: str
+    span: Span | None = _NO_SPAN
+    name_span: Span | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class DomainName:
+    """A list by name: a group, or a quantified variable bound to a list."""
+
+    name: str
+    span: Span | None = _NO_SPAN
+
+
+@dataclass(frozen=True)
+class DomainList:
+    """A literal list ``[a, b, ...]`` of region names, group names, variables and lists."""
+
+    items: tuple[Domain, ...]
+    span: Span | None = _NO_SPAN
+
+
+@dataclass(frozen=True)
+class DomainZip:
+    """``zip(l1, l2, ...)``: the lists' i-th items side by side (equal lengths required)."""
+
+    lists: tuple[Domain, ...]
+    span: Span | None = _NO_SPAN
+
+
+Domain = DomainName | DomainList | DomainZip
+
+
+@dataclass(frozen=True)
+class Quantifier:
+    """``forall x in D: body`` (``universal=True``) or ``exists (x, y) in D: body``."""
+
+    universal: bool
+    binders: tuple[str, ...]
+    domain: Domain
+    body: object  # a formula, possibly with surface nodes
+    span: Span | None = _NO_SPAN
+    binder_span: Span | None = field(default=None, compare=False, repr=False)
+
+
+SURFACE_TYPES = (RegionTest, Quantifier)

@@ -28,6 +28,7 @@ _TOKEN_NAMES = {
     "STAR": "'*'",
     "SLASH": "'/'",
     "CIRCUMFLEX": "'^'",
+    "COLON": "':'",
     "$END": "end of input",
 }
 
@@ -58,24 +59,53 @@ def parse_formula(
     *,
     source: str | None = None,
     resolve: bool = True,
+    regions: Mapping[str, object] | None = None,
+    groups: Mapping[str, object] | None = None,
 ) -> ast.Formula:
     """Parse STL text into a formula.
 
     ``formulas`` maps names to already-parsed formulas that the text may refer to by name
     (``reach and speed_limit``); references to them are replaced by the formulas themselves.
     With ``resolve=False`` references stay as :class:`ast.FormulaRef` nodes (for callers that
-    order named formulas by their dependencies first). Raises :class:`SpecError` with line,
-    column and a caret for any problem.
+    order named formulas by their dependencies first). ``regions`` maps names to
+    :mod:`~stlcg_cli.stl.regions` objects (or their mission-file form, e.g.
+    ``{"ball": {"center": {"px": 0, "py": 0}, "radius": 1}}``) for ``inside(...)`` and
+    ``outside(...)``; ``groups`` maps names to lists of region names, group names and lists for
+    ``forall`` / ``exists``. Both are expanded away here: the result holds only plain
+    predicates and Boolean and temporal operators. Raises :class:`SpecError` with line, column
+    and a caret for any problem.
     """
+    from .desugar import make_regions, resolve_groups
+
+    table = make_regions(regions)
+    return parse_formula_with(
+        text, table, resolve_groups(groups, table), formulas, source=source, resolve=resolve
+    )
+
+
+def parse_formula_with(
+    text: str,
+    regions: Mapping[str, object],
+    groups: Mapping[str, tuple],
+    formulas: Mapping[str, ast.Formula] | None = None,
+    *,
+    source: str | None = None,
+    resolve: bool = True,
+) -> ast.Formula:
+    """:func:`parse_formula` over validated tables (``desugar.make_regions``, ``resolve_groups``)."""
+    from .desugar import desugar
+
     tree = _parse_tree(text, source)
     node = _build(tree, text, source)
-    if not isinstance(node, ast.FORMULA_TYPES):
+    if not isinstance(node, _FORMULA_LIKE):
         raise _located(
             "expected a formula (e.g. 'x > 0'), found an arithmetic expression",
             node.span,
             text,
             source,
         )
+    node = desugar(node, regions, groups,  # type: ignore[arg-type]
+                   lambda message, span: _located(message, span, text, source))
     if not resolve:
         return node
     return resolve_references(node, formulas or {}, text=text, source=source)
@@ -183,8 +213,15 @@ def _token_span(tok: Token) -> ast.Span:
     )
 
 
+#: Formula nodes as the transformer builds them: the AST's, plus regions and quantifiers.
+_FORMULA_LIKE = (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)
+
+#: Built-in formulas over regions: inside(region), outside(region).
+REGION_TESTS = ("inside", "outside")
+
+
 def _kind(node) -> str:
-    return "formula" if isinstance(node, ast.FORMULA_TYPES) else "expression"
+    return "formula" if isinstance(node, _FORMULA_LIKE) else "expression"
 
 
 @v_args(meta=True, inline=True)
@@ -203,7 +240,7 @@ class _ToAst(Transformer):
     def _formula(self, node, op: str):
         if isinstance(node, ast.Name):
             return ast.FormulaRef(node.name, node.span)
-        if not isinstance(node, ast.FORMULA_TYPES):
+        if not isinstance(node, _FORMULA_LIKE):
             raise self._err(
                 f"the operand of {op} must be a formula, not an arithmetic expression "
                 "(compare it, e.g. 'x > 0')",
@@ -215,6 +252,13 @@ class _ToAst(Transformer):
         if isinstance(node, ast.FormulaRef):
             return ast.Name(node.name, node.span)
         if not isinstance(node, ast.EXPRESSION_TYPES):
+            if isinstance(node, ast.RegionTest):
+                raise self._err(
+                    f"the operand of {op} must be an arithmetic expression, not a formula: "
+                    f"{'inside' if node.inside else 'outside'}() is a formula whose "
+                    "robustness is the signed distance to the region",
+                    node.span,
+                )
             raise self._err(f"the operand of {op} must be an arithmetic expression, not a formula",
                             node.span)
         return node
@@ -255,10 +299,14 @@ class _ToAst(Transformer):
     def call(self, meta, tok, args):
         fname = str(tok)
         span = _span_of(meta)
+        if fname in REGION_TESTS:
+            return self._region_test(fname, span, args or [])
         if fname not in ast.FUNCTIONS:
             raise self._err(
-                f"unknown function '{fname}'{did_you_mean(fname, ast.FUNCTIONS)}; "
-                f"known: {', '.join(sorted(ast.FUNCTIONS))}",
+                f"unknown function '{fname}'"
+                f"{did_you_mean(fname, [*ast.FUNCTIONS, *REGION_TESTS])}; "
+                f"known: {', '.join(sorted(ast.FUNCTIONS))} (and the formulas "
+                f"{', '.join(REGION_TESTS)})",
                 _token_span(tok),
             )
         args = [self._expr(a, f"{fname}()") for a in (args or [])]
@@ -268,6 +316,55 @@ class _ToAst(Transformer):
         if arity is None and not args:
             raise self._err(f"{fname}() needs at least one argument", span)
         return ast.Call(fname, tuple(args), span)
+
+    def _region_test(self, fname: str, span, args) -> ast.RegionTest:
+        if len(args) != 1 or not isinstance(args[0], ast.FormulaRef):
+            where = args[0].span if len(args) == 1 and args[0].span is not None else span
+            raise self._err(
+                f"{fname}() takes one region, by name (e.g. {fname}(goal)); got "
+                + (f"{len(args)} arguments" if len(args) != 1 else "an expression"),
+                where,
+            )
+        return ast.RegionTest(fname == "inside", args[0].name, span, args[0].span)
+
+    # -- quantifiers
+    def _quantifier(self, universal: bool, meta, binder, domain, body):
+        names, binder_span = binder
+        return ast.Quantifier(
+            universal, names, domain, self._formula(body, "a quantifier"), _span_of(meta),
+            binder_span,
+        )
+
+    def forall(self, meta, binder, domain, body):
+        return self._quantifier(True, meta, binder, domain, body)
+
+    def exists(self, meta, binder, domain, body):
+        return self._quantifier(False, meta, binder, domain, body)
+
+    def binder(self, meta, *names):
+        seen: set[str] = set()
+        for tok in names:
+            if str(tok) in seen:
+                raise self._err(f"the variable '{tok}' is bound twice", _token_span(tok))
+            seen.add(str(tok))
+        return tuple(str(t) for t in names), _span_of(meta)
+
+    def domain_name(self, meta, tok):
+        return ast.DomainName(str(tok), _token_span(tok))
+
+    def domain_list(self, meta, *items):
+        return ast.DomainList(tuple(i for i in items if i is not None), _span_of(meta))
+
+    def domain_call(self, meta, tok, *lists):
+        if str(tok) != "zip":
+            raise self._err(
+                f"unknown list function '{tok}'{did_you_mean(str(tok), ['zip'])}; a list is a "
+                "group's name, a variable, [a, b, ...] or zip(list, list, ...)",
+                _token_span(tok),
+            )
+        if len(lists) < 2:
+            raise self._err("zip() pairs up two or more lists", _span_of(meta))
+        return ast.DomainZip(tuple(lists), _span_of(meta))
 
     # -- arithmetic
     def _binary(self, op, meta, left, right):

@@ -1,0 +1,256 @@
+"""Replace regions and quantifiers by plain formulas: predicates, conjunctions, disjunctions.
+
+``inside(r)`` becomes ``signed_distance(r) >= 0`` and ``outside(r)`` becomes
+``signed_distance(r) <= 0`` (see :mod:`.regions`); ``forall x in D: body`` becomes the
+conjunction of ``body`` with ``x`` bound to each item of the list ``D`` in turn, ``exists`` the
+disjunction. Every node made carries the span of the source text it came from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
+
+from ..errors import SpecError, did_you_mean
+from . import ast
+from .regions import GroupItem, Region, RegionError, region_from_mapping
+
+#: A located error maker: (message, span) -> SpecError.
+ErrorFn = Callable[[str, "ast.Span | None"], SpecError]
+
+
+def make_regions(regions: Mapping[str, object] | None) -> dict[str, Region]:
+    """Region objects by name; plain mappings are read in the mission file's form."""
+    out: dict[str, Region] = {}
+    for name, value in (regions or {}).items():
+        if isinstance(value, Mapping):
+            try:
+                value = region_from_mapping(value)
+            except RegionError as error:
+                raise SpecError(f"region '{name}': {error.message}") from None
+        out[str(name)] = value  # type: ignore[assignment]
+    return out
+
+
+def resolve_groups(
+    groups: Mapping[str, object] | None,
+    regions: Mapping[str, Region],
+    error: Callable[[str, tuple[str | int, ...]], SpecError] | None = None,
+) -> dict[str, tuple[GroupItem, ...]]:
+    """Groups as nested tuples of region names, group names replaced by their lists.
+
+    ``error(message, path)`` makes the exception for a problem at ``path`` (the group's name,
+    then list indices); by default an unlocated SpecError naming the path.
+    """
+    raw = dict(groups or {})
+
+    def fail(message: str, path: tuple[str | int, ...]) -> SpecError:
+        if error is not None:
+            return error(message, path)
+        where = "".join(f"[{p}]" for p in path[1:])
+        return SpecError(f"group '{path[0]}'{where}: {message}")
+
+    for name in raw:
+        if name in regions:
+            raise fail(f"'{name}' is both a region and a group; give them different names",
+                       (name,))
+    done: dict[str, tuple[GroupItem, ...]] = {}
+    on_path: list[str] = []
+
+    def item(value: object, path: tuple[str | int, ...]) -> GroupItem:
+        if isinstance(value, str):
+            if value in regions:
+                return value
+            if value in raw:
+                return group(value, path)
+            hint = did_you_mean(value, [*regions, *raw])
+            raise fail(f"unknown region or group '{value}'{hint}; regions: "
+                       f"{', '.join(regions) or 'none'}", path)
+        if isinstance(value, Sequence):
+            return tuple(item(v, (*path, i)) for i, v in enumerate(value))
+        raise fail(f"a group holds region names, group names and lists, got {value!r}", path)
+
+    def group(name: str, path: tuple[str | int, ...]) -> tuple[GroupItem, ...]:
+        if name in done:
+            return done[name]
+        if name in on_path:
+            cycle = " -> ".join([*on_path[on_path.index(name):], name])
+            raise fail(f"groups may not contain themselves: {cycle}", path)
+        value = raw[name]
+        if isinstance(value, str) or not isinstance(value, Sequence):
+            raise fail("a group is a list, e.g. [hazard, wall]", (name,))
+        on_path.append(name)
+        out = tuple(item(v, (name, i)) for i, v in enumerate(value))
+        on_path.pop()
+        done[name] = out
+        return out
+
+    for name in raw:
+        group(name, (name,))
+    return done
+
+
+def desugar(
+    node: object,
+    regions: Mapping[str, Region],
+    groups: Mapping[str, tuple[GroupItem, ...]],
+    error: ErrorFn,
+) -> ast.Formula:
+    """The formula with every region test and quantifier expanded (see the module docstring)."""
+    return _flatten(_Expander(regions, groups, error).formula(node, {}))
+
+
+class _Expander:
+    def __init__(
+        self,
+        regions: Mapping[str, Region],
+        groups: Mapping[str, tuple[GroupItem, ...]],
+        error: ErrorFn,
+    ) -> None:
+        self.regions = regions
+        self.groups = groups
+        self.error = error
+
+    def formula(self, node: object, env: Mapping[str, GroupItem]) -> ast.Formula:
+        if isinstance(node, ast.RegionTest):
+            return self.region_test(node, env)
+        if isinstance(node, ast.Quantifier):
+            return self.quantifier(node, env)
+        if isinstance(node, ast.FormulaRef) and node.name in env:
+            raise self.error(
+                f"'{node.name}' is a quantified variable (a region or a list), not a formula; "
+                f"test it with inside({node.name}) or outside({node.name})",
+                node.span,
+            )
+        if isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
+            return node  # type: ignore[return-value]
+        changes: dict[str, object] = {}
+        for f in dataclasses.fields(node):  # type: ignore[arg-type]
+            value = getattr(node, f.name)
+            if isinstance(value, tuple):
+                changes[f.name] = tuple(self.formula(v, env) for v in value)
+            elif isinstance(value, (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)):
+                changes[f.name] = self.formula(value, env)
+        return dataclasses.replace(node, **changes)  # type: ignore[type-var]
+
+    # ------------------------------------------------------------------ regions
+    def region_test(self, node: ast.RegionTest, env: Mapping[str, GroupItem]) -> ast.Predicate:
+        fname = "inside" if node.inside else "outside"
+        name = node.region
+        if name in env:
+            value = env[name]
+            if not isinstance(value, str):
+                raise self.error(
+                    f"'{name}' is bound to a list of {len(value)} items, not a region: "
+                    f"quantify over it (e.g. 'exists r in {name}: {fname}(r)')",
+                    node.name_span,
+                )
+            name = value
+        elif name in self.groups:
+            raise self.error(
+                f"'{name}' is a group, not a region: quantify over it "
+                f"(e.g. 'forall r in {name}: {fname}(r)')",
+                node.name_span,
+            )
+        if name not in self.regions:
+            known = [*self.regions, *(k for k, v in env.items() if isinstance(v, str))]
+            listed = ", ".join(self.regions) if self.regions else "none are defined"
+            raise self.error(
+                f"unknown region '{name}'{did_you_mean(name, known)}; regions: {listed}",
+                node.name_span,
+            )
+        span = node.span
+        distance = self.regions[name].signed_distance(span)
+        rel = ">=" if node.inside else "<="
+        return ast.Predicate(distance, rel, ast.Number(0.0, span), span)
+
+    # ------------------------------------------------------------------ quantifiers
+    def quantifier(self, node: ast.Quantifier, env: Mapping[str, GroupItem]) -> ast.Formula:
+        for name in node.binders:
+            clash = ("a region" if name in self.regions else "a group" if name in self.groups
+                     else "a variable of an enclosing quantifier" if name in env else None)
+            if clash:
+                raise self.error(
+                    f"the quantified variable '{name}' hides {clash} of that name; "
+                    "choose another name",
+                    node.binder_span,
+                )
+        items = self.domain(node.domain, env)
+        if not items:
+            raise self.error("quantifier over an empty list", node.domain.span or node.span)
+        parts: list[ast.Formula] = []
+        for item in items:
+            bound = dict(env)
+            if len(node.binders) == 1:
+                bound[node.binders[0]] = item
+            else:
+                if isinstance(item, str) or len(item) != len(node.binders):
+                    got = "a region" if isinstance(item, str) else f"{len(item)} items"
+                    raise self.error(
+                        f"cannot unpack {got} into the {len(node.binders)} variables "
+                        f"({', '.join(node.binders)})",
+                        node.binder_span,
+                    )
+                bound.update(zip(node.binders, item))
+            parts.append(self.formula(node.body, bound))
+        if len(parts) == 1:
+            return parts[0]
+        cls = ast.And if node.universal else ast.Or
+        return cls(tuple(parts), node.span)
+
+    def domain(self, node: ast.Domain, env: Mapping[str, GroupItem]) -> tuple[GroupItem, ...]:
+        """The items of a list."""
+        if isinstance(node, ast.DomainName):
+            value = self.element(node, env)
+            if isinstance(value, str):
+                raise self.error(
+                    f"'{node.name}' is a region, not a list; write [{node.name}] for a list of "
+                    "one region",
+                    node.span,
+                )
+            return value
+        if isinstance(node, ast.DomainList):
+            return tuple(self.element(item, env) for item in node.items)
+        lists = [self.domain(d, env) for d in node.lists]
+        lengths = {len(x) for x in lists}
+        if len(lengths) > 1:
+            shown = ", ".join(str(len(x)) for x in lists)
+            raise self.error(f"zip() needs lists of equal length, got lengths {shown}",
+                             node.span)
+        return tuple(zip(*lists))
+
+    def element(self, node: ast.Domain, env: Mapping[str, GroupItem]) -> GroupItem:
+        """One item of a list: a region name or a list."""
+        if not isinstance(node, ast.DomainName):
+            return self.domain(node, env)
+        name = node.name
+        if name in env:
+            return env[name]
+        if name in self.groups:
+            return self.groups[name]
+        if name in self.regions:
+            return name
+        known = [*self.groups, *self.regions, *env]
+        listed = ", ".join(self.groups) if self.groups else "none are defined"
+        raise self.error(
+            f"unknown group '{name}'{did_you_mean(name, known)}; groups: {listed}", node.span
+        )
+
+
+def _flatten(node: ast.Formula) -> ast.Formula:
+    """Nested conjunctions (disjunctions) merged into one, as the parser builds them."""
+    if isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
+        return node
+    changes: dict[str, object] = {}
+    for f in dataclasses.fields(node):
+        value = getattr(node, f.name)
+        if isinstance(value, tuple):
+            kids = [_flatten(v) for v in value]
+            merged: list[ast.Formula] = []
+            for kid in kids:
+                same = isinstance(node, (ast.And, ast.Or)) and type(kid) is type(node)
+                merged.extend(kid.operands if same else [kid])  # type: ignore[union-attr]
+            changes[f.name] = tuple(merged)
+        elif isinstance(value, ast.FORMULA_TYPES):
+            changes[f.name] = _flatten(value)
+    return dataclasses.replace(node, **changes)
