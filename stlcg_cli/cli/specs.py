@@ -21,3 +21,15 @@ def load_spec(argument: str) -> tuple[ast.Formula, str, str | None]:
     """Parse a CLI spec argument; returns the formula, its text and its source."""
     text, source = read_spec(argument)
     return parse_formula(text, source=source), text, source
+
+
+def load_spec_in_mission(argument: str | None, mission_path: str) -> ast.Formula:
+    """A mission file's spec (``argument`` None), or a CLI spec read with its names."""
+    from ..mission.loader import load_mission
+
+    mission = load_mission(mission_path)
+    if argument is None:
+        return mission.spec
+    text, source = read_spec(argument)
+    return parse_formula(text, mission.formulas, source=source, regions=mission.regions,
+                         groups=mission.groups)

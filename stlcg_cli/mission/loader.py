@@ -22,7 +22,23 @@ from ..dynamics.registry import get_model
 from ..errors import SpecError, did_you_mean
 from ..stl import ast
 from ..stl.analysis import interval_steps
-from ..stl.parser import formula_references, parse_expression, parse_formula, resolve_references
+from ..stl.desugar import resolve_groups
+from ..stl.parser import (
+    formula_references,
+    parse_expression,
+    parse_formula_with,
+    resolve_references,
+)
+from ..stl.regions import (
+    REGION_KINDS,
+    BallRegion,
+    BoxRegion,
+    GroupItem,
+    HalfspaceRegion,
+    PolygonRegion,
+    Region,
+    RegionError,
+)
 from .model import Box, Cost, Design, Exogenous, Mission, knot_count
 from .yamlnodes import Document, compose
 
@@ -34,6 +50,8 @@ TOP_LEVEL = (
     "initial_state",
     "signals",
     "formulas",
+    "regions",
+    "groups",
     "spec",
     "design",
     "exogenous",
@@ -136,6 +154,21 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
+def _node_at(node: Node, path: Sequence[str | int]) -> Node:
+    """The node reached from ``node`` by mapping keys and list indices (as far as they go)."""
+    for step in path:
+        if isinstance(node, MappingNode) and isinstance(step, str):
+            found = [v for k, v in node.value if isinstance(k, ScalarNode) and k.value == step]
+            if not found:
+                break
+            node = found[0]
+        elif isinstance(node, SequenceNode) and isinstance(step, int) and step < len(node.value):
+            node = node.value[step]
+        else:
+            break
+    return node
+
+
 def _is_keyword(name: str) -> bool:
     """Whether a name is reserved by the STL language (F, G, U, and, true, inf, ...)."""
     try:
@@ -150,6 +183,9 @@ class _Reader:
 
     def __init__(self, doc: Document) -> None:
         self.doc = doc
+        #: Named regions and groups that spec strings may use (read before any formula).
+        self.region_table: dict[str, Region] = {}
+        self.group_table: dict[str, tuple[GroupItem, ...]] = {}
 
     # ------------------------------------------------------------------ located errors
 
@@ -192,6 +228,7 @@ class _Reader:
         fixed, fixed_nodes = self.initial_state(top.get("initial_state"), model)
         signals, signal_texts = self.signals(top.get("signals"), model)
         known = {*signals, *model.states, *model.inputs, "t"}
+        self.region_table, self.group_table = self.regions_and_groups(top, model, signals)
         parsed = self.formulas(top.get("formulas"), model, signals)
         spec_node = top["spec"][1]
         spec_text = doc.string(spec_node, "spec")
@@ -232,6 +269,8 @@ class _Reader:
             signal_texts=signal_texts,
             formula_texts={k: p.text for k, p in parsed.items()},
             spec_text=spec_text,
+            regions=dict(self.region_table),
+            groups=dict(self.group_table),
         )
 
     # ------------------------------------------------------------------ dynamics and time
@@ -370,7 +409,7 @@ class _Reader:
 
     def parse_formula(self, node: ScalarNode, text: str) -> ast.Formula:
         try:
-            return parse_formula(text, resolve=False)
+            return parse_formula_with(text, self.region_table, self.group_table, resolve=False)
         except SpecError as error:
             raise self.doc.relocate(error, node) from None
 
@@ -477,6 +516,130 @@ class _Reader:
         message += "; named formulas may not form a cycle"
         ref = refs[head][cycle[1]]
         return self.err_in_string(message, parsed[head].node, ref.span)
+
+    # ------------------------------------------------------------------ regions and groups
+
+    def regions_and_groups(
+        self, top: Mapping[str, tuple[Node, Node]], model: Model, signals: Mapping[str, ast.Expr]
+    ) -> tuple[dict[str, Region], dict[str, tuple[GroupItem, ...]]]:
+        """The ``regions:`` and ``groups:`` sections (each optional)."""
+        quantities = [*model.states, *model.inputs, *signals]
+        regions = self.regions(top.get("regions"), model, quantities)
+        groups = self.groups(top.get("groups"), model, regions)
+        return regions, groups
+
+    def regions(
+        self, entry: tuple[Node, Node] | None, model: Model, quantities: Sequence[str]
+    ) -> dict[str, Region]:
+        out: dict[str, Region] = {}
+        if entry is None:
+            return out
+        for key, key_node, value_node in self.doc.mapping(entry[1], "regions"):
+            self.check_region_name(key, key_node, "region")
+            out[key] = self.region(key, value_node, quantities)
+        return out
+
+    def check_region_name(self, key: str, key_node: Node, what: str) -> None:
+        """Region and group names are written in spec text, so they must be names there."""
+        if not _IDENTIFIER.fullmatch(key):
+            raise self.err(
+                f"{what} name '{key}' is not a valid name (letters, digits and _, not "
+                "starting with a digit)",
+                key_node,
+            )
+        if _is_keyword(key):
+            raise self.err(f"{what} name '{key}' is a keyword of the STL language", key_node)
+
+    def region(self, name: str, node: Node, quantities: Sequence[str]) -> Region:
+        doc = self.doc
+        what = f"regions.{name}"
+        f = doc.fields(node, what, REGION_KINDS)
+        if len(f) != 1:
+            raise self.err(
+                f"{what} must be exactly one of {', '.join(REGION_KINDS)}, e.g. "
+                "{box: {px: [0, 1], py: [0, 1]}}"
+                + (f"; got {', '.join(f)}" if f else ""),
+                node,
+            )
+        ((kind, (_, body)),) = f.items()
+        where = f"{what}.{kind}"
+
+        def component(key: str, key_node: Node) -> str:
+            if key not in quantities:
+                raise self.err(
+                    f"unknown name '{key}' in {where}{did_you_mean(key, list(quantities))}; a "
+                    f"region lies in the space of states, inputs or signals: "
+                    f"{', '.join(quantities)}",
+                    key_node,
+                )
+            return key
+
+        def coordinates(mapping: Node, sub: str) -> tuple[tuple[str, float], ...]:
+            return tuple(
+                (component(k, kn), doc.number(vn, f"{where}.{sub}.{k}"))
+                for k, kn, vn in doc.mapping(mapping, f"{where}.{sub}")
+            )
+
+        try:
+            if kind == "box":
+                axes = [(component(k, kn), *self.pair(vn, f"{where}.{k}"))
+                        for k, kn, vn in doc.mapping(body, where)]
+                return BoxRegion(tuple(axes))  # type: ignore[arg-type]
+            if kind == "ball":
+                b = doc.fields(body, where, ("center", "radius"), required=("center", "radius"))
+                return BallRegion(coordinates(b["center"][1], "center"),
+                                  doc.number(b["radius"][1], f"{where}.radius"))
+            if kind == "halfspace":
+                b = doc.fields(body, where, ("normal", "offset"), required=("normal", "offset"))
+                return HalfspaceRegion(coordinates(b["normal"][1], "normal"),
+                                       doc.number(b["offset"][1], f"{where}.offset"))
+            b = doc.fields(body, where, ("over", "vertices"), required=("over", "vertices"))
+            over = tuple(
+                component(doc.string(n, f"{where}.over[{i}]"), n)
+                for i, n in enumerate(doc.sequence(b["over"][1], f"{where}.over"))
+            )
+            vertices = tuple(
+                tuple(doc.number(c, f"{where}.vertices[{i}][{j}]")
+                      for j, c in enumerate(doc.sequence(v, f"{where}.vertices[{i}]")))
+                for i, v in enumerate(doc.sequence(b["vertices"][1], f"{where}.vertices"))
+            )
+            return PolygonRegion(over, vertices)  # type: ignore[arg-type]
+        except RegionError as error:
+            raise self.err(f"{where}: {error.message}", _node_at(body, error.field)) from None
+
+    def groups(
+        self, entry: tuple[Node, Node] | None, model: Model, regions: Mapping[str, Region]
+    ) -> dict[str, tuple[GroupItem, ...]]:
+        if entry is None:
+            return {}
+        doc = self.doc
+        raw: dict[str, object] = {}
+        nodes: dict[str, Node] = {}
+        for key, key_node, value_node in doc.mapping(entry[1], "groups"):
+            self.check_region_name(key, key_node, "group")
+            raw[key] = self.group_value(value_node, f"groups.{key}")
+            nodes[key] = key_node if key in regions else value_node
+
+        def located(message: str, path: tuple[str | int, ...]) -> SpecError:
+            head = str(path[0])
+            where = "groups." + head + "".join(f"[{p}]" for p in path[1:])
+            return self.err(f"{where}: {message}", _node_at(nodes[head], path[1:]))
+
+        return resolve_groups(raw, regions, located)
+
+    def group_value(self, node: Node, what: str) -> object:
+        """A group's list, as nested Python lists of names."""
+        doc = self.doc
+        if isinstance(node, SequenceNode):
+            return [self.group_value(n, f"{what}[{i}]")
+                    for i, n in enumerate(doc.sequence(node, what))]
+        if isinstance(node, ScalarNode):
+            return doc.string(node, what)
+        raise self.err(
+            f"{what} must be a region name, a group name or a list of them, got "
+            f"{doc.describe(node, what)}",
+            node,
+        )
 
     # ------------------------------------------------------------------ design
 

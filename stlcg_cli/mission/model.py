@@ -89,6 +89,9 @@ class Mission:
     signal_texts: Mapping[str, str] = field(default_factory=dict)
     formula_texts: Mapping[str, str] = field(default_factory=dict)
     spec_text: str = ""
+    #: Named regions (``stl.regions`` objects) and groups (nested tuples of region names).
+    regions: Mapping[str, object] = field(default_factory=dict)
+    groups: Mapping[str, tuple] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:

@@ -250,7 +250,8 @@ def _affine(
     constant: float, terms: Sequence[tuple[str, float]], span: ast.Span | None
 ) -> ast.Expr:
     """``constant + sum c * name`` written with - for negative coefficients, 1 * omitted."""
-    out: ast.Expr | None = None if constant == 0 else _num(constant, span)
+    trailing = constant < 0 and any(c != 0 for _, c in terms)
+    out: ast.Expr | None = None if constant == 0 or trailing else _num(constant, span)
     for name, c in terms:
         if c == 0:
             continue
@@ -265,6 +266,8 @@ def _affine(
             )
         else:
             out = ast.BinaryOp("+" if c > 0 else "-", out, term, span)
+    if trailing and out is not None:
+        out = ast.BinaryOp("-", out, _num(-constant, span), span)
     return out if out is not None else _num(0.0, span)
 
 
