@@ -10,7 +10,9 @@ rather than one global constant. Unbounded windows and until use the O(N) recurs
 F(t) = max(phi(t), F(t + 1)) and U(t) = min(phi(t), max(psi(t), U(t + 1))); bounded windows
 enumerate theirs, O(N w).
 
-Predicates must be affine in the signals, plus norm / abs / max / min of affine arguments.
+Predicates must be affine in the signals, plus norm / abs / max / min of piecewise-affine
+arguments (nested: max and min of anything encodable, norms of affine arguments or of
+non-affine ones whose sign interval bounds fix, as the signed distances of regions need).
 Norms are replaced by polygons with ``facets`` sides per plane (nested for 3 or more
 arguments), in the direction that keeps the bound sound: an over-estimate of the norm where it
 is subtracted (``norm(p) <= c``: linear rows, an inner approximation of the ball), an
@@ -360,9 +362,7 @@ class StlEncoder:
             raise self.refuse(where, f"'{expr.op}' of two non-constant expressions is not linear")
         if isinstance(expr, ast.Call) and expr.function in ("norm", "abs", "max", "min"):
             for arg in expr.args:
-                _, inner_atoms = self.linearize(arg, 1.0, k, where)
-                if inner_atoms:
-                    raise self.refuse(where, f"{expr.function}() of a non-affine argument")
+                self.linearize(arg, 1.0, k, where)  # refuses what is not piecewise affine
             return LinExpr(), [(scale, expr)] if scale != 0 else []
         if isinstance(expr, ast.Call):
             raise self.refuse(where, f"{expr.function}() of a signal is not linear")
@@ -425,24 +425,84 @@ class StlEncoder:
 
     # ------------------------------------------------------------------ nonlinear atoms
     def atom_bound(self, atom: ast.Call, k: int, *, lower: bool, node: ast.Predicate) -> Bounded:
-        """A variable below (``lower``) or above the atom's value at step k."""
+        """A variable below (``lower``) or above the atom's value at step k.
+
+        Arguments that are themselves non-affine (``norm(max(x - 1, 0), y)``, as regions
+        desugar to) are bounded recursively in the direction that keeps the result sound: max
+        and min increase with every argument; a norm increases with |argument|, so a non-affine
+        argument must have a known sign (from interval bounds) to be bounded at all.
+        """
         key = (atom, k, lower)
         if key in self._atoms:
             return self._atoms[key]
-        args = [self.bounded(self.linearize(a, 1.0, k, node)[0]) for a in atom.args]
         f = atom.function
         if f == "abs":
             f = "norm"
         if f == "norm":
+            args = [self.magnitude_bound(a, k, lower=lower, node=node, function=atom.function)
+                    for a in atom.args]
             out = self.norm_lower(args) if lower else self.norm_upper(args)
         elif f == "max":
+            args = [self.expr_bound(a, k, lower=lower, node=node) for a in atom.args]
             out = self.max_lower(args) if lower else self.max_upper(args)
         else:  # min(a) = -max(-a)
+            args = [self.expr_bound(a, k, lower=lower, node=node) for a in atom.args]
             neg = [Bounded(-b.expr, -b.hi, -b.lo) for b in args]
             inner = self.max_upper(neg) if lower else self.max_lower(neg)
             out = Bounded(-inner.expr, -inner.hi, -inner.lo)
         self._atoms[key] = out
         return out
+
+    def expr_bound(self, expr: ast.Expr, k: int, *, lower: bool, node: ast.Predicate) -> Bounded:
+        """An expression at or below (``lower``) / at or above its value at step k."""
+        scale = 1.0 if lower else -1.0
+        total, atoms = self.linearize(expr, scale, k, node)  # scale * expr
+        for coef, atom in atoms:
+            total = total + self.atom_bound(atom, k, lower=coef > 0, node=node).expr * coef
+        return self.bounded(total if lower else -total)
+
+    def magnitude_bound(
+        self, expr: ast.Expr, k: int, *, lower: bool, node: ast.Predicate, function: str
+    ) -> Bounded:
+        """For a norm: the argument itself if affine, else a bound on |argument| of fixed sign
+        (a lower bound that is >= 0, or an upper bound)."""
+        affine, atoms = self.linearize(expr, 1.0, k, node)
+        if not atoms:
+            return self.bounded(affine)
+        lo, hi = self.interval(expr, k, node)
+        if lo >= 0:
+            sign = 1.0
+        elif hi <= 0:
+            sign = -1.0
+        else:
+            raise self.refuse(node, f"{function}() of a non-affine argument whose sign is not "
+                              "fixed")
+        signed = expr if sign > 0 else ast.Negate(expr)
+        bound = self.expr_bound(signed, k, lower=lower, node=node)
+        if lower and bound.lo < 0:  # |arg| >= max(bound, 0) >= 0 keeps the norm's bound sound
+            bound = self.max_lower([bound, Bounded(LinExpr(), 0.0, 0.0)])
+        return bound
+
+    def interval(self, expr: ast.Expr, k: int, node: ast.Predicate) -> tuple[float, float]:
+        """Sound [lo, hi] of an expression at step k over the variable box (no new rows)."""
+        affine, atoms = self.linearize(expr, 1.0, k, node)
+        lo, hi = self.bounds(affine)
+        for coef, atom in atoms:
+            a, b = self.atom_interval(atom, k, node)
+            ends = [coef * a, coef * b]
+            lo += min(ends)
+            hi += max(ends)
+        return lo, hi
+
+    def atom_interval(self, atom: ast.Call, k: int, node: ast.Predicate) -> tuple[float, float]:
+        pairs = [self.interval(a, k, node) for a in atom.args]
+        if atom.function == "max":
+            return max(p[0] for p in pairs), max(p[1] for p in pairs)
+        if atom.function == "min":
+            return min(p[0] for p in pairs), min(p[1] for p in pairs)
+        near = [0.0 if lo <= 0 <= hi else min(abs(lo), abs(hi)) for lo, hi in pairs]
+        far = [max(abs(lo), abs(hi)) for lo, hi in pairs]
+        return math.sqrt(sum(x * x for x in near)), math.sqrt(sum(x * x for x in far))
 
     def max_lower(self, args: list[Bounded]) -> Bounded:
         v = self.vmax([(b,) for b in args])

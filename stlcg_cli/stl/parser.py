@@ -92,7 +92,8 @@ def parse_formula_with(
     source: str | None = None,
     resolve: bool = True,
 ) -> ast.Formula:
-    """:func:`parse_formula` over validated tables (``desugar.make_regions``, ``resolve_groups``)."""
+    """:func:`parse_formula` over validated tables (see ``desugar.make_regions`` and
+    ``desugar.resolve_groups``)."""
     from .desugar import desugar
 
     tree = _parse_tree(text, source)

@@ -296,29 +296,33 @@ def _check_convex(verts: Sequence[tuple[float, float]]) -> None:
     """Raise unless the vertices are a simple convex polygon (collinear points allowed)."""
     n = len(verts)
     for i in range(n):
-        a, b = verts[i], verts[(i + 1) % n]
-        if a == b:
+        if verts[i] == verts[(i + 1) % n]:
             raise RegionError(f"polygon vertices {i} and {(i + 1) % n} coincide",
                               ("vertices", (i + 1) % n))
-    area = _signed_area(verts)
-    scale = max(max(abs(c) for v in verts for c in v), 1e-300)
-    if abs(area) <= 1e-12 * scale * scale:
-        raise RegionError("the polygon has no area: its vertices are collinear", ("vertices",))
-    orientation = 1.0 if area > 0 else -1.0
+    crosses: list[float] = []
     turning = 0.0
     for i in range(n):
         a, b, c = verts[i - 1], verts[i], verts[(i + 1) % n]
         e1 = (b[0] - a[0], b[1] - a[1])
         e2 = (c[0] - b[0], c[1] - b[1])
         cross = e1[0] * e2[1] - e1[1] * e2[0]
-        dot = e1[0] * e2[0] + e1[1] * e2[1]
-        if orientation * cross < -1e-12 * math.hypot(*e1) * math.hypot(*e2):
+        tiny = 1e-12 * math.hypot(*e1) * math.hypot(*e2)
+        crosses.append(0.0 if abs(cross) <= tiny else cross)
+        if abs(cross) <= tiny and e1[0] * e2[0] + e1[1] * e2[1] < 0:
+            raise RegionError(f"the polygon doubles back on itself at vertex {i} "
+                              f"({b[0]:g}, {b[1]:g})", ("vertices", i))
+        turning += math.atan2(cross, e1[0] * e2[0] + e1[1] * e2[1])
+    if all(c == 0 for c in crosses):
+        raise RegionError("the polygon has no area: its vertices are collinear", ("vertices",))
+    orientation = 1.0 if turning > 0 else -1.0
+    for i, cross in enumerate(crosses):
+        if orientation * cross < 0:
+            b = verts[i]
             raise RegionError(
                 f"the polygon is not convex: it turns the other way at vertex {i} "
                 f"({b[0]:g}, {b[1]:g}); split it into convex pieces (a group)",
                 ("vertices", i),
             )
-        turning += math.atan2(cross, dot)
     if abs(abs(turning) - 2 * math.pi) > 1e-6:
         raise RegionError(
             "the polygon is not convex: its boundary winds around more than once "

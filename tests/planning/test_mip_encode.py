@@ -132,7 +132,7 @@ def test_abs_max_min_are_encoded_exactly():
 @pytest.mark.parametrize("text, why", [
     ("x * y >= 0", "two non-constant"),
     ("sin(x) >= 0", "sin() of a signal"),
-    ("norm(abs(x), y) <= 1", "non-affine argument"),
+    ("norm(max(x, y), y) <= 1", "non-affine argument"),
     ("sqrt(x) <= 1", "sqrt() of a signal"),
 ])
 def test_nonlinear_predicates_are_refused_with_their_location(text, why):
