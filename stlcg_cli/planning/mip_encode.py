@@ -485,8 +485,11 @@ class StlEncoder:
 
     def interval(self, expr: ast.Expr, k: int, node: ast.Predicate) -> tuple[float, float]:
         """Sound [lo, hi] of an expression at step k over the variable box (no new rows)."""
+        constant = self.constant(expr, k)
+        if constant is not None:
+            return constant, constant
         affine, atoms = self.linearize(expr, 1.0, k, node)
-        lo, hi = self.bounds(affine)
+        lo, hi = (affine.const, affine.const) if affine.is_constant else self.bounds(affine)
         for coef, atom in atoms:
             a, b = self.atom_interval(atom, k, node)
             ends = [coef * a, coef * b]
