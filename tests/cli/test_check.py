@@ -249,3 +249,34 @@ def test_check_does_not_import_jax(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+# ----------------------------------------------------------------------------- --mission
+
+
+def test_check_a_mission_with_regions_and_a_spec_read_with_its_names():
+    demo = str(REPO / "specs" / "regions-demo.yaml")
+    result = invoke("check", "--mission", demo)
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.splitlines()[1] == "signals: px, py"
+    result = invoke("check", "exists o in obstacles: F[0, 2] inside(o)", "--mission", demo)
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.splitlines()[0] == (
+        "F[0, 2] 0.6 - norm(px - 2, py - 1.5) >= 0 or F[0, 2] max(min(px - 0.8, 1.6 - px, "
+        "py - 2.2, 3 - py), 0) - norm(max(0.8 - px, px - 1.6, 0), max(2.2 - py, py - 3, 0)) >= 0"
+    )
+    result = invoke("check", "F inside(gaol)", "--mission", demo)
+    assert result.exit_code == 2
+    assert "1:10: unknown region 'gaol' (did you mean 'goal'?)" in result.stderr
+
+
+def test_check_without_a_spec_or_mission_exits_2():
+    result = invoke("check")
+    assert result.exit_code == 2
+    assert "give a SPEC" in result.stderr
+
+
+def test_check_a_region_without_a_mission_is_unknown():
+    result = invoke("check", "inside(goal)")
+    assert result.exit_code == 2
+    assert "1:8: unknown region 'goal'; regions: none are defined" in result.stderr

@@ -28,6 +28,7 @@ EXPECTED = {
     "satellite-mission-1-leo.yaml": ("cw-satellite", 100, 100, 6),
     "turtlebot-loiter.yaml": ("dubins", 300, 300, 3),
     "reach-avoid-2d.yaml": ("double-integrator-2d", 50, 11, 4),
+    "regions-demo.yaml": ("single-integrator", 16, 16, 2),
 }
 
 
@@ -131,6 +132,17 @@ def test_reach_avoid_has_wind(missions):
     assert set(m.formulas) == {"reach", "avoid", "stay_in_bounds"}
 
 
+def test_regions_demo_reaches_the_goal_box_avoiding_every_obstacle(missions):
+    m = missions["regions-demo.yaml"]
+    assert set(m.regions) == {"goal", "post", "block", "arena"}
+    assert m.groups == {"obstacles": ("post", "block")}
+    tables = {"regions": m.regions, "groups": m.groups}
+    assert m.formulas["avoid"] == parse_formula("G outside(post) and G outside(block)", **tables)
+    reach, avoid = m.formulas["reach"], m.formulas["avoid"]
+    assert m.spec == parse_formula("reach and avoid and G inside(arena)",
+                                   {"reach": reach, "avoid": avoid}, **tables)
+
+
 # ----------------------------------------------------------------------------- the schema
 
 
@@ -191,6 +203,13 @@ def test_minimal_mission_is_valid_for_both(schema):
         ("planner", {"method": "sgd"}),
         ("planner", {"seed": -1}),
         ("planner", {"max_round": 3}),
+        ("regions", {"r": {"ball": {"center": {"x": 0}, "radius": -1}}}),
+        ("regions", {"r": {"ball": {"center": {"x": 0}, "radius": 0}}}),
+        ("regions", {"r": {"box": {"x": [0, 1]}, "ball": {"center": {"x": 0}, "radius": 1}}}),
+        ("regions", {"r": {"polygon": {"over": ["x", "y"], "vertices": [[0, 0], [1, 0]]}}}),
+        ("regions", {"r": {"halfspace": {"normal": {"x": 1}}}}),
+        ("regions", {"r": {"disc": {"center": {"x": 0}, "radius": 1}}}),
+        ("groups", {"g": "r"}),
     ],
 )
 def test_schema_and_loader_both_reject(schema, path, value):
