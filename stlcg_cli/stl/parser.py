@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from functools import lru_cache
 from importlib import resources
@@ -22,7 +23,7 @@ _TOKEN_NAMES = {
     "COMMA": "','",
     "NUMBER": "a number",
     "NAME": "a name",
-    "REL": "a comparison (< <= > >=)",
+    "REL": "a comparison (< <= > >= ==)",
     "PLUS": "'+'",
     "MINUS": "'-'",
     "STAR": "'*'",
@@ -130,6 +131,16 @@ def _syntax_error(err: UnexpectedInput, text: str, source: str | None) -> SpecEr
         if token.type == "$END":
             lines = text.splitlines() or [""]
             line, column = len(lines), len(lines[-1]) + 1
+    hint = _relation_hint(err, text)
+    if hint:
+        return SpecError(hint, text=text, line=line, column=column, source=source)
+    stray = _stray_unit(err, text)
+    if stray is not None:
+        name, start = stray
+        line = text.count("\n", 0, start) + 1
+        column = start - (text.rfind("\n", 0, start) + 1) + 1
+        return SpecError(f"unexpected {name!r}; expected ',', ']' or a time unit (ms, s, min, h)",
+                         text=text, line=line, column=column, source=source)
     expected = sorted(
         {_TOKEN_NAMES.get(e, _keyword_name(e)) for e in (getattr(err, "expected", None) or [])}
     )
@@ -138,6 +149,43 @@ def _syntax_error(err: UnexpectedInput, text: str, source: str | None) -> SpecEr
             expected = [*expected[:8], "..."]
         message += "; expected " + ", ".join(expected)
     return SpecError(message, text=text, line=line, column=column, source=source)
+
+
+_NUMBER_THEN_NAME = re.compile(r"[0-9.]\s*([A-Za-z_][A-Za-z0-9_]*)\s*$")
+
+
+def _stray_unit(err: UnexpectedInput, text: str) -> tuple[str, int] | None:
+    """(name, offset) of a name after an interval bound that was not a unit (``F[1, 2 x > 0``).
+
+    The grammar reads ``NUMBER NAME`` as a bound with a unit, so a missing ']' surfaces one
+    token late; the error belongs at the name.
+    """
+    token = getattr(err, "token", None)
+    expected = set(getattr(err, "expected", None) or ())
+    if token is None or not expected or not expected <= {"COMMA", "RSQB"}:
+        return None
+    match = _NUMBER_THEN_NAME.search(text, 0, token.start_pos or 0)
+    if match is None or match.group(1) in TIME_UNITS:
+        return None
+    return match.group(1), match.start(1)
+
+
+def _relation_hint(err: UnexpectedInput, text: str) -> str | None:
+    """A specific message for '!=' and a lone '=', which are not relations of the language."""
+    pos = getattr(err, "pos_in_stream", None)
+    if pos is None:
+        token = getattr(err, "token", None)
+        pos = getattr(token, "start_pos", None)
+    if pos is None or not 0 <= pos < len(text):
+        return None
+    if text.startswith("!=", pos):
+        return ("'!=' is not a relation of the language: a != b fails only where a equals b "
+                "exactly, so its robustness |a - b| gives no margin worth planning for; write "
+                "'abs(a - b) >= eps' with the margin eps you need")
+    if text[pos] == "=" and isinstance(err, UnexpectedCharacters):
+        return ("unexpected '='; relations are <, <=, >, >= and == (equality, rarely robust: "
+                "prefer 'abs(a - b) <= eps')")
+    return None
 
 
 def _keyword_name(terminal: str) -> str:
@@ -229,8 +277,19 @@ class _ToAst(Transformer):
             raise self._err(f"the number {tok} is too large to represent", _token_span(tok))
         return ast.Number(value, _token_span(tok))
 
-    def negative_bound(self, meta, tok):
-        raise self._err(f"interval bounds are times from now and must be >= 0, got -{tok}",
+    def bound(self, meta, tok, unit):
+        value = self.number(meta, tok).value
+        if unit is not None:
+            _check_unit(str(unit), _token_span(unit), self._err)
+            value = _to_seconds(value, str(unit))
+            if math.isinf(value):
+                raise self._err(f"the time {tok}{unit} is too large to represent",
+                                _span_of(meta))
+        return ast.Number(value, _span_of(meta))
+
+    def negative_bound(self, meta, tok, unit):
+        shown = f"-{tok}{unit if unit is not None else ''}"
+        raise self._err(f"interval bounds are times from now and must be >= 0, got {shown}",
                         _span_of(meta))
 
     def infinity(self, meta):
@@ -372,6 +431,36 @@ class _ToAst(Transformer):
 
 def _fmt(x: float) -> str:
     return "inf" if math.isinf(x) else f"{x:g}"
+
+
+#: Time units of interval bounds, as rtamt writes them, in seconds (a bare number is seconds).
+TIME_UNITS: dict[str, float] = {"ms": 1e-3, "s": 1.0, "min": 60.0, "h": 3600.0}
+
+#: Spellings people reach for, and the unit they mean.
+_UNIT_ALIASES = {
+    "sec": "s", "secs": "s", "second": "s", "seconds": "s",
+    "msec": "ms", "msecs": "ms", "millisecond": "ms", "milliseconds": "ms",
+    "m": "min", "mins": "min", "minute": "min", "minutes": "min",
+    "hr": "h", "hrs": "h", "hour": "h", "hours": "h",
+}
+
+
+def _check_unit(unit: str, span: ast.Span, error) -> None:
+    """A located SpecError (with a suggestion) for an unknown time unit."""
+    if unit in TIME_UNITS:
+        return
+    alias = _UNIT_ALIASES.get(unit) or _UNIT_ALIASES.get(unit.lower())
+    hint = f" (did you mean '{alias}'?)" if alias else did_you_mean(unit, list(TIME_UNITS))
+    raise error(
+        f"unknown time unit '{unit}'{hint}; interval bounds take ms, s, min or h "
+        "(a bare number is seconds)",
+        span,
+    )
+
+
+def _to_seconds(value: float, unit: str) -> float:
+    """``value`` in a known ``unit`` converted to seconds (ms divides: 100ms is exactly 0.1)."""
+    return value / 1000.0 if unit == "ms" else value * TIME_UNITS[unit]
 
 
 def resolve_references(

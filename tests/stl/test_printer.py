@@ -50,6 +50,15 @@ X, Y, Z = gt("x"), A.Predicate(A.Name("y"), "<", A.Number(1.0)), gt("z", 2.5)
         ("F[1e1, 2.5e1] x > 0", "F[10, 25] x > 0"),
         ("F[.5, 2.] x > 0", "F[0.5, 2] x > 0"),
         ("F[0, 0] x > 0", "F[0, 0] x > 0"),
+        # time units are converted: the printer writes seconds
+        ("F[0, 500ms] x > 0", "F[0, 0.5] x > 0"),
+        ("G[1.5s, 2min] x > 0", "G[1.5, 120] x > 0"),
+        ("x > 0 U[0, 10 s] y < 1", "x > 0 U[0, 10] y < 1"),
+        ("F[100 ms, 1h] x > 0", "F[0.1, 3600] x > 0"),
+        ("F[2, inf] x > 0", "F[2, inf] x > 0"),
+        # equality
+        ("x==1", "x == 1"),
+        ("abs(x - y) == 0 and z > 2.5", "abs(x - y) == 0 and z > 2.5"),
         # only the parentheses precedence needs
         ("((x > 0)) and ((y < 1))", "x > 0 and y < 1"),
         ("F[0,5] x > 0 and G y < 1", "F[0, 5] x > 0 and G y < 1"),
@@ -147,7 +156,7 @@ def test_infinite_literal_round_trips():
 # ----------------------------------------------------------------------------- round trip
 
 NAMES = ("x", "y")
-RELS = ("<", "<=", ">", ">=")
+RELS = ("<", "<=", ">", ">=", "==")
 UNARY_FUNCTIONS = ("abs", "sqrt", "exp", "log", "sin", "cos")
 VARIADIC_FUNCTIONS = ("min", "max", "norm")
 
