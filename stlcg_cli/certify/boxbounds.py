@@ -26,6 +26,7 @@ from ..mission.model import Mission
 from ..mission.spaces import Theta, exogenous_space
 from ..stl import ast
 from ..stl.printer import format_formula
+from . import inclusion as iv
 from .affine import AffineFitter, structurally_affine
 from .exprbounds import ExpressionBounder, to_pair
 from .inclusion import Pair
@@ -34,6 +35,18 @@ from .stepbounds import interval_rollout_fn
 
 AFFINE = "affine"
 INTERVAL = "interval"
+
+
+def margin_bounds(bounder: ExpressionBounder, pred: ast.Predicate) -> Pair:
+    """(lo, hi) traces bounding a predicate's margin: e1 - e2 (>), e2 - e1 (<), -|e1 - e2| (==)."""
+    left, right = bounder.form(pred.left), bounder.form(pred.right)
+    if pred.rel in (">", ">=", "=="):
+        margin = bounder.binary("-", left, right)
+    else:
+        margin = bounder.binary("-", right, left)
+    if pred.rel == "==":
+        return iv.neg(iv.absolute(to_pair(margin, bounder.n)))
+    return to_pair(margin, bounder.n)
 
 
 @dataclass(frozen=True)
@@ -96,12 +109,7 @@ class BoxBounder:
         bounder = ExpressionBounder(leaves, self.mission.signals, self.n)
         rows_lo, rows_hi = [], []
         for pred in self.predicates:
-            left, right = bounder.form(pred.left), bounder.form(pred.right)
-            greater = pred.rel in (">", ">=")
-            margin = bounder.binary("-", left, right) if greater else bounder.binary(
-                "-", right, left
-            )
-            lo, hi = to_pair(margin, self.n)
+            lo, hi = margin_bounds(bounder, pred)
             rows_lo.append(lo)
             rows_hi.append(hi)
         if not rows_lo:

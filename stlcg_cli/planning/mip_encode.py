@@ -194,6 +194,11 @@ class StlEncoder:
         if isinstance(node, ast.Constant):
             value = INF if node.value == (sign > 0) else -INF
             return [value] * n
+        if isinstance(node, ast.Predicate) and node.rel == "==":
+            # -|a - b| = min(a - b, b - a): the conjunction of a >= b and a <= b, exactly
+            both = ast.And((ast.Predicate(node.left, ">=", node.right, node.span),
+                            ast.Predicate(node.left, "<=", node.right, node.span)))
+            return self.encode(both, sign)
         if isinstance(node, ast.Predicate):
             return [self.predicate(node, sign, k) for k in range(n)]
         if isinstance(node, ast.FormulaRef):

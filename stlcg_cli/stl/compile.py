@@ -223,12 +223,14 @@ class _Compiler:
         left = compile_expression(node.left, self.index, text=self.text, source=self.source)
         right = compile_expression(node.right, self.index, text=self.text, source=self.source)
         greater = node.rel in (">", ">=")
+        equal = node.rel == "=="
         scale = self.sem.scale
         smooth = self.sem.smooth
 
         def margin(X: jax.Array) -> jax.Array:
             lhs, rhs = left(X), right(X)
-            value = lhs - rhs if greater else rhs - lhs
+            # a == b has margin -|a - b|: it never holds robustly, at best with 0
+            value = -jnp.abs(lhs - rhs) if equal else (lhs - rhs if greater else rhs - lhs)
             value = jnp.broadcast_to(value, X.shape[:-1]).astype(X.dtype)
             return jnp.clip(scale * value, -BIG, BIG) if smooth else value
 

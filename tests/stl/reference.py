@@ -13,7 +13,7 @@ Expressions
 
 Formulas
     ("const", True | False)
-    ("pred", e1, rel, e2)     rel in "<", "<=", ">", ">="
+    ("pred", e1, rel, e2)     rel in "<", "<=", ">", ">=", "=="
     ("not", f)
     ("and", f1, f2, ...)      two or more operands
     ("or", f1, f2, ...)
@@ -139,6 +139,8 @@ def _trace(node: tuple, signals: dict[str, np.ndarray], dt: float, n: int) -> np
             return v1 - v2
         if rel in ("<=", "<"):
             return v2 - v1
+        if rel == "==":
+            return -np.abs(v1 - v2)
         raise ValueError(f"unknown relation {rel!r}")
     if kind == "not":
         return -_trace(node[1], signals, dt, n)
@@ -217,6 +219,8 @@ def exact_trace_slow(node: tuple, signals: dict[str, np.ndarray], dt: float) -> 
         if kind == "pred":
             v1 = eval_expr(f[1], signals, n)[t]
             v2 = eval_expr(f[3], signals, n)[t]
+            if f[2] == "==":
+                return -abs(float(v1 - v2))
             return float(v1 - v2) if f[2] in (">=", ">") else float(v2 - v1)
         if kind == "not":
             return -rho(f[1], t)
