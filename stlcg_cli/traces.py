@@ -26,11 +26,12 @@ class Trace:
         return len(next(iter(self.signals.values()))) if self.signals else 0
 
 
-def load_trace_csv(path: str | Path) -> Trace:
+def load_trace_csv(path: str | Path, *, uniform: bool = True) -> Trace:
     """Load a CSV trace: a header row, then one row per sample; a ``t`` column gives dt.
 
     Raises SpecError (with file, line and column) for a missing file, a ragged row, a value
-    that is not a finite number, a non-uniform or non-increasing ``t`` or an empty trace.
+    that is not a finite number, a non-increasing ``t`` or an empty trace, and, unless
+    ``uniform=False``, a non-uniform ``t`` (then dt is None and :mod:`.resampling` applies).
     """
     path = Path(path)
     source = str(path)
@@ -82,12 +83,15 @@ def load_trace_csv(path: str | Path) -> Trace:
     signals = {name: table[:, j] for j, name in enumerate(header)}
     dt = None
     if "t" in signals:
-        dt = _uniform_step(signals["t"], lambda msg, k: error(msg, line_of_sample[k]))
+        dt = _uniform_step(signals["t"], lambda msg, k: error(msg, line_of_sample[k]), uniform)
     return Trace(signals, dt, source)
 
 
-def _uniform_step(t: np.ndarray, error) -> float | None:
-    """The sample time of a uniformly spaced, increasing t column; errors name the bad row."""
+def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
+    """The sample time of a uniformly spaced, increasing t column; errors name the bad row.
+
+    With ``strict=False`` a non-uniform (but increasing) column gives None instead of an error.
+    """
     if t.shape[0] < 2:
         return None
     steps = np.diff(t)
@@ -98,10 +102,13 @@ def _uniform_step(t: np.ndarray, error) -> float | None:
     tol = 1e-6 * typical + 1e-9 * float(np.max(np.abs(t)))
     off = np.abs(steps - typical) > tol
     if np.any(off):
+        if not strict:
+            return None
         bad = int(np.argmax(off)) + 1
         raise error(
             f"the t column is not uniformly spaced (a step of {steps[bad - 1]:g} s here, "
-            f"{typical:g} s elsewhere); resample the trace first",
+            f"{typical:g} s elsewhere); resample the trace first (zero-order hold "
+            "'previous', or 'linear')",
             bad,
         )
     return float((t[-1] - t[0]) / (t.shape[0] - 1))

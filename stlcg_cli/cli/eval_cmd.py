@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
@@ -16,12 +17,20 @@ from ..stl.analysis import signal_names
 from ..stl.printer import format_formula, format_number
 from ..traces import load_trace_csv
 from .exits import OK, VIOLATED, handle_errors
-from .specs import load_spec
+from .specs import load_spec, warn_traps
 
 
 class At(str, Enum):
     start = "start"
     all = "all"
+
+
+class Resample(str, Enum):
+    refuse = "refuse"
+    previous = "previous"
+    linear = "linear"
+
+_RULE_NAMES = {Resample.previous: "zero-order hold", Resample.linear: "linear interpolation"}
 
 
 def _infinite_note(x: float) -> str | None:
@@ -44,10 +53,29 @@ def eval_(
     at: Annotated[At, typer.Option("--at", help="Robustness at t = 0 (start) or at every "
                                    "sample (all).")] = At.start,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
+    resample: Annotated[Resample, typer.Option(
+        "--resample", help="A t column that is not uniformly spaced: refuse it (exit 2, naming "
+        "the first bad row), or resample it onto a uniform grid of step --dt (default: the "
+        "median spacing) by zero-order hold (previous: the last sample at or before each "
+        "grid time, the monitoring convention) or linear interpolation.")] = Resample.refuse,
 ) -> None:
     """Robustness of SPEC on a CSV trace. Exit 0 if satisfied (rho > 0 at t = 0), 1 if not."""
     formula, text, source = load_spec(spec)
-    data = load_trace_csv(trace)
+    warn_traps(formula, text, source)
+    resampled = None
+    if resample is Resample.refuse:
+        data = load_trace_csv(trace)
+    else:
+        from ..resampling import resample_trace
+
+        if dt is not None and not (dt > 0 and math.isfinite(dt)):
+            raise SpecError(f"--dt must be a positive number, got {dt:g}")
+        resampled = resample_trace(load_trace_csv(trace, uniform=False), resample.value, dt)
+        data = resampled.trace
+        if not as_json:
+            print(f"note: resampled {resampled.samples_in} samples of {data.source} onto "
+                  f"{data.n_samples} at dt = {resampled.dt:g} s ({_RULE_NAMES[resample]})",
+                  file=sys.stderr)
     dt = _resolve_dt(dt, data.dt, data.source, data.n_samples)
     names = signal_names(formula)
     missing = [n for n in names if n not in data.signals]
@@ -93,9 +121,15 @@ def eval_(
         }
         if _infinite_note(rho0):
             out["note"] = f"robustness is {_infinite_note(rho0)} (shown as null)"
+        if resampled is not None:
+            out["resampled"] = resampled.as_dict()
         if at is At.all:
             out["trace"] = [json_value(float(v)) for v in values]
             out["time"] = [i * dt for i in range(len(values))]
+            out["samples"] = [
+                {"t": i * dt, "robustness": json_value(float(v)), "satisfied": bool(v > 0)}
+                for i, v in enumerate(values)
+            ]
         print(json.dumps(out, indent=2))
     elif at is At.all:
         print("t,robustness")

@@ -21,3 +21,13 @@ def load_spec(argument: str) -> tuple[ast.Formula, str, str | None]:
     """Parse a CLI spec argument; returns the formula, its text and its source."""
     text, source = read_spec(argument)
     return parse_formula(text, source=source), text, source
+
+
+def warn_traps(formula: ast.Formula, text: str | None, source: str | None) -> None:
+    """Print a located warning on stderr for each trap in the formula (``a == b``)."""
+    import sys
+
+    from ..stl.traps import formula_warnings
+
+    for warning in formula_warnings(formula, text=text, source=source):
+        print(f"warning: {warning}", file=sys.stderr)

@@ -229,8 +229,9 @@ class _Compiler:
 
         def margin(X: jax.Array) -> jax.Array:
             lhs, rhs = left(X), right(X)
-            # a == b has margin -|a - b|: it never holds robustly, at best with 0
-            value = -jnp.abs(lhs - rhs) if equal else (lhs - rhs if greater else rhs - lhs)
+            # a == b has margin -|a - b| (0 - |.|, so that equality shows as 0, not -0): it
+            # never holds robustly, at best with 0
+            value = 0.0 - jnp.abs(lhs - rhs) if equal else (lhs - rhs if greater else rhs - lhs)
             value = jnp.broadcast_to(value, X.shape[:-1]).astype(X.dtype)
             return jnp.clip(scale * value, -BIG, BIG) if smooth else value
 
