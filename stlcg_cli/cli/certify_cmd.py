@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from .ci import GithubOption, JunitOption, Reporter, reporting
 from .exits import INCONCLUSIVE, OK, VIOLATED, handle_errors
 
 #: Exit code of each verdict.
@@ -89,11 +90,21 @@ def certify(
                       "(JSON).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
+    junit: JunitOption = None,
+    github: GithubOption = False,
 ) -> None:
     """Prove the plan robust over the whole chi box, or refute it.
 
     Exit 0 certified (lower bound > 0), 1 violated (a counterexample), 4 inconclusive.
     """
+    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+        _certify(rep, plan_file, max_boxes, tolerance, time_limit, seed, output, as_json, quiet)
+
+
+def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
+             time_limit: float, seed: int, output: Path | None, as_json: bool,
+             quiet: bool) -> None:
+    """The body of `certify`, reporting its cases to ``rep``."""
     check_budget(max_boxes, tolerance, time_limit)
     from .jaxsetup import init_jax
 
@@ -112,6 +123,15 @@ def certify(
         "settings": {"max_boxes": max_boxes, "tolerance": tolerance, "time_limit": time_limit,
                      "seed": seed},
     }
+    from ..mission.traps import mission_warnings
+    from ..planning.outcomes import certify_outcomes, plan_locations
+    from ..reports.outcomes import outcome_cases
+
+    rep.warn(mission_warnings(loaded.mission))
+    rep.add(str(plan_file), outcome_cases(certify_outcomes(report),
+                                          f"stlplan.certify.{loaded.mission.name}",
+                                          plan_locations(loaded)),
+            mission=loaded.mission.name, plan=str(plan_file), verdict=result.verdict)
     if output is not None:
         write_atomic(output, dumps(report))
     if as_json:

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from .ci import GithubOption, JunitOption, Reporter, reporting
 from .exits import OK, VIOLATED, handle_errors
 
 
@@ -22,8 +23,17 @@ def falsify(
     output: Annotated[Path | None, typer.Option("--output", "-o", help="Write the report "
                       "(JSON).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+    junit: JunitOption = None,
+    github: GithubOption = False,
 ) -> None:
     """Find the chi that minimises the plan's exact robustness. Exit 1 if it is <= 0."""
+    with reporting("falsify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+        _falsify(rep, plan_file, budget, restarts, iterations, seed, output, as_json)
+
+
+def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterations: int,
+             seed: int, output: Path | None, as_json: bool) -> None:
+    """The body of `falsify`, reporting its cases to ``rep``."""
     from ..errors import SpecError
 
     for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
@@ -58,6 +68,29 @@ def falsify(
         "settings": {"budget": budget, "restarts": restarts, "iterations": iterations,
                      "seed": seed},
     }
+    from ..mission.traps import mission_warnings
+    from ..planning.outcomes import (
+        outcomes_document,
+        plan_locations,
+        verdict,
+        verdicts,
+        worst_outcomes,
+    )
+    from ..reports.outcomes import outcome_cases
+
+    report["verdicts"] = {"rho_exact": verdict(result.rho),
+                          "rho_smooth": verdict(result.rho_smooth),
+                          "formulas": verdicts(report["formulas"])}
+    how = (f"the falsifier's worst chi ({result.evaluated} chi evaluated: box corners, a Latin "
+           f"hypercube and {restarts} local searches, seed {seed}); formulas at that chi")
+    outcomes = worst_outcomes(loaded, theta, problem.chi.names, result.chi[None],
+                              np.asarray([result.rho]), np.asarray(result.formulas)[None],
+                              how=how)
+    report["worst"] = outcomes_document(outcomes)
+    rep.warn(mission_warnings(loaded.mission))
+    rep.add(str(plan_file), outcome_cases(outcomes, f"stlplan.falsify.{loaded.mission.name}",
+                                          plan_locations(loaded)),
+            mission=loaded.mission.name, plan=str(plan_file), seed=seed)
     from ..io import dumps, write_atomic
 
     if output is not None:

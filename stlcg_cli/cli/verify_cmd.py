@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from .ci import GithubOption, JunitOption, Reporter, reporting
 from .exits import OK, VIOLATED, handle_errors
 
 
@@ -32,11 +33,31 @@ def verify(
                                            "to bound.")] = 20000,
     time_limit: Annotated[float, typer.Option("--time-limit", help="With --certify: seconds "
                                               "before giving up.")] = 60.0,
+    junit: JunitOption = None,
+    github: GithubOption = False,
 ) -> None:
     """Check the plan exactly. Exit 0 if every evaluated chi satisfies the spec, 1 if not.
 
     With --certify: exit 0 only if certified, 1 if any chi violates it, 4 if inconclusive.
     """
+    with reporting("verify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+        _verify(rep, plan_file, chi, samples, seed, allow_outside, as_json, certify, max_boxes,
+                time_limit)
+
+
+def _verify(
+    rep: Reporter,
+    plan_file: Path,
+    chi: list[str] | None,
+    samples: int,
+    seed: int,
+    allow_outside: bool,
+    as_json: bool,
+    certify: bool,
+    max_boxes: int,
+    time_limit: float,
+) -> None:
+    """The body of `verify`, reporting its cases to ``rep``."""
     from ..errors import SpecError
 
     if samples < 0:
@@ -55,8 +76,18 @@ def verify(
 
     from ..mission.simulate import formula_fn, rollout_fn
     from ..mission.spaces import chi_from_values
+    from ..mission.traps import mission_warnings
+    from ..planning.outcomes import (
+        certify_outcomes,
+        outcomes_document,
+        plan_locations,
+        verdict,
+        verdicts,
+        worst_outcomes,
+    )
     from ..planning.planfile import load_plan
     from ..planning.problem import make_problem, sample_uniform
+    from ..reports.outcomes import outcome_cases
 
     loaded = load_plan(plan_file)
     mission = loaded.mission
@@ -87,7 +118,13 @@ def verify(
             "satisfied": bool(fixed_rho[i] > 0),
             "formulas": dict(zip(mission.formulas, fixed_named[i].tolist())),
         }
+    for label, _ in checks:
+        point = report["points"][label]
+        point["verdicts"] = {"exact": verdict(point["rho_exact"]),
+                             "smooth": verdict(point["rho_smooth"]),
+                             "formulas": verdicts(point["formulas"])}
     ok = bool(np.all(fixed_rho > 0))
+    all_chis, all_rho, all_named = np.asarray(fixed), fixed_rho, fixed_named
     if samples:
         rho = np.asarray(exact(theta, jnp.asarray(random_chis)))
         worst = int(np.argmin(rho))
@@ -110,7 +147,20 @@ def verify(
             "closest_time_note": "time at which the spec's robustness trace is lowest on "
                                  "the worst sample",
         }
+        report["samples"]["verdicts"] = {
+            "min": verdict(report["samples"]["min"]),
+            "worst_formulas": verdicts(report["samples"]["worst_formulas"]),
+        }
         ok = ok and bool(np.all(rho > 0))
+        all_chis = np.concatenate([all_chis, random_chis])
+        all_rho = np.concatenate([all_rho, rho])
+        all_named = np.concatenate([all_named, np.asarray(named(theta, jnp.asarray(
+            random_chis)))])
+    how = (f"worst of the nominal chi{', the given chi' if given else ''} and {samples} "
+           f"uniform random chi (seed {seed})")
+    outcomes = worst_outcomes(loaded, theta, space.names, all_chis, all_rho,
+                              all_named.reshape(len(all_rho), -1), how=how)
+    report["worst"] = outcomes_document(outcomes)
     report["satisfied"] = ok
     code = OK if ok else VIOLATED
     if certify:
@@ -123,6 +173,14 @@ def verify(
         if code == OK:
             code = VERDICT_CODES[result.verdict]
         report["satisfied"] = ok and result.verdict != "violated"
+        cert_outcomes = certify_outcomes(report["certify"])
+    else:
+        cert_outcomes = []
+    locations = plan_locations(loaded)
+    rep.warn(mission_warnings(mission))
+    rep.add(str(plan_file), outcome_cases(outcomes, f"stlplan.verify.{mission.name}", locations)
+            + outcome_cases(cert_outcomes, f"stlplan.certify.{mission.name}", locations),
+            mission=mission.name, plan=str(plan_file), samples=samples, seed=seed)
     from ..io import dumps
 
     if as_json:

@@ -52,9 +52,12 @@ def case_commands(cases: Iterable[Case]) -> list[str]:
     for case in cases:
         if case.outcome not in (FAILED, ERROR):
             continue
+        text = case.message
+        if case.details.startswith(case.message):  # the details go on from the message
+            text = case.details
         out.append(workflow_command(
             "error",
-            case.details or case.message,
+            text,
             file=case.file,
             line=case.line,
             column=case.column,
