@@ -107,8 +107,8 @@ def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
         bad = int(np.argmax(off)) + 1
         raise error(
             f"the t column is not uniformly spaced (a step of {steps[bad - 1]:g} s here, "
-            f"{typical:g} s elsewhere); resample the trace first (zero-order hold "
-            "'previous', or 'linear')",
+            f"{typical:g} s elsewhere); resample it onto a uniform grid first (stlplan eval "
+            "--resample previous, a zero-order hold, or --resample linear)",
             bad,
         )
     return float((t[-1] - t[0]) / (t.shape[0] - 1))
