@@ -19,10 +19,13 @@ def _env() -> dict[str, str]:
     return env
 
 
-def _run(cmd: list[str], *, cwd: Path, timeout: float) -> subprocess.CompletedProcess:
+def _run(
+    cmd: list[str], *, cwd: Path, timeout: float, extra_env: dict[str, str] | None = None
+) -> subprocess.CompletedProcess:
+    env = {**_env(), **(extra_env or {})}
     try:
         proc = subprocess.run(
-            cmd, cwd=cwd, env=_env(), capture_output=True, text=True, timeout=timeout
+            cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout
         )
     except subprocess.TimeoutExpired:
         pytest.fail(f"timed out after {timeout} s: {' '.join(map(str, cmd))}")
@@ -61,31 +64,34 @@ def test_wheel_contains_the_grammar_and_entry_point(wheel):
 
 
 def test_installed_wheel_runs_outside_the_source_tree(wheel, tmp_path):
-    venv = tmp_path / "venv"
+    # Install the wheel alone into its own folder and put that folder first on the path: it
+    # shadows the editable checkout, and its dependencies come from the running interpreter's
+    # environment. Unlike a --system-site-packages venv this works the same from a system
+    # interpreter and from inside a virtualenv (whose base interpreter lacks the dependencies).
+    target = tmp_path / "site"
     _run(
-        [sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
-        cwd=tmp_path,
-        timeout=60,
-    )
-    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
-    python = bindir / "python"
-    _run(
-        [str(python), "-m", "pip", "install", "--no-deps", "-q", str(wheel)],
+        [sys.executable, "-m", "pip", "install", "--no-deps", "--no-compile", "-q",
+         "--target", str(target), str(wheel)],
         cwd=tmp_path,
         timeout=120,
     )
+    env = {"PYTHONPATH": str(target)}
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
 
-    # the venv's copy shadows the editable checkout, and reads its grammar from package data
+    # the installed copy shadows the editable checkout, and reads its grammar from package data
     where = _run(
-        [str(python), "-c", "import stlcg_cli; print(stlcg_cli.__file__)"],
+        [sys.executable, "-c", "import stlcg_cli; print(stlcg_cli.__file__)"],
         cwd=elsewhere,
         timeout=30,
+        extra_env=env,
     ).stdout.strip()
-    assert Path(where).resolve().is_relative_to(venv.resolve()), where
+    assert Path(where).resolve().is_relative_to(target.resolve()), where
 
-    proc = _run([str(bindir / "stlplan"), "check", "F x > 0"], cwd=elsewhere, timeout=30)
+    script = target / "bin" / "stlplan"
+    assert script.is_file(), sorted(p.name for p in target.iterdir())
+    proc = _run([sys.executable, str(script), "check", "F x > 0"], cwd=elsewhere, timeout=30,
+                extra_env=env)
     assert proc.stdout.splitlines() == [
         "F x > 0",
         "signals: x",
