@@ -6,7 +6,9 @@ import contextlib
 import json
 import math
 import os
+import re
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +30,47 @@ def read_text_file(
         raise SpecError(f"{path} is a directory, not a {what}", source=source) from None
     except (OSError, UnicodeDecodeError) as err:
         raise SpecError(f"cannot read {what} {path}: {err}", source=source) from None
+
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+def safe_file_name(name: str, suffix: str, *, fallback: str = "mission") -> str:
+    """A file name in the current folder derived from user text (a mission's name): path
+    separators, '..' and anything but letters, digits, '.', '_' and '-' become '_'."""
+    stem = _UNSAFE.sub("_", name).strip("._") or fallback
+    return stem[:120] + suffix
+
+
+def check_output(
+    path: str | Path, what: str, *, inputs: Iterable[str | Path] = (), option: str = "--output"
+) -> Path:
+    """Refuse (SpecError, exit 2) an output target before any work is done: a folder, a
+    missing or read-only parent folder, or a file that is one of the command's inputs."""
+    path = Path(path)
+    if path.is_dir():
+        raise SpecError(f"{option} {path} is a folder; give a file name for the {what}")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise SpecError(f"{option} {path}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise SpecError(f"{option} {path}: the folder {parent} is not writable")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise SpecError(f"{option} {path}: the file is not writable")
+    for source in inputs:
+        if _same_file(path, Path(source)):
+            raise SpecError(f"{option} {path} is also an input of this command; "
+                            "an output never overwrites an input")
+    return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return a.resolve() == b.resolve()
 
 
 def write_atomic(path: str | Path, data: str) -> None:

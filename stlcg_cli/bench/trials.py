@@ -61,7 +61,8 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def parse_methods(text: str) -> list[str]:
-    methods = [m.strip() for m in text.split(",") if m.strip()]
+    """'cg,dr32' to a list of method labels; repeats are merged."""
+    methods = list(dict.fromkeys(m.strip() for m in text.split(",") if m.strip()))
     for m in methods:
         if m not in METHODS:
             from ..errors import did_you_mean
@@ -69,6 +70,27 @@ def parse_methods(text: str) -> list[str]:
             raise SpecError(f"unknown method '{m}'{did_you_mean(m, list(METHODS))}; "
                             f"known: {', '.join(METHODS)}")
     return methods
+
+
+def trial_identity(trial: Trial) -> dict[str, Any]:
+    """What defines a trial's result besides its key: the mission file's sha256 and every
+    planner setting, plus the judge and certify settings. Stored in each row; a resume
+    compares them."""
+    from dataclasses import asdict
+
+    from ..mission.loader import load_mission
+    from ..planning.planfile import mission_digest
+    from ..planning.planner import settings_for
+
+    mission = load_mission(trial.mission)
+    method, overrides = METHODS[trial.method]
+    settings = settings_for(mission, {"method": method, **overrides, **dict(trial.options)})
+    return {
+        "mission_sha256": mission_digest(mission.text),
+        "settings": asdict(settings),
+        "judge": {"seed_offset": JUDGE_SEED_OFFSET},
+        "certify_time_limit": trial.certify,
+    }
 
 
 def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
@@ -100,6 +122,7 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
         "mission": mission.name,
         "method": trial.method,
         "seed": trial.seed,
+        **trial_identity(trial),
         "success": bool(verdict.rho > 0),
         "judge_rho": verdict.rho,
         "internal_rho": result.worst.rho,
@@ -158,16 +181,48 @@ def _mip_columns(result) -> dict[str, Any]:
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
-    """Rows already in a results file; a torn last line (a crash mid-write) is dropped."""
+    """Rows already in a results file; a torn line (a crash mid-write) is dropped."""
+    return _read_rows(path)[0]
+
+
+def _read_rows(path: Path) -> tuple[list[dict[str, Any]], bool]:
+    """The rows, and whether any line was torn or not a row."""
     if not path.exists():
-        return []
-    rows = []
+        return [], False
+    rows, torn = [], False
     for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
+        if not line.strip():
             continue
-    return rows
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            torn = True
+            continue
+        if isinstance(row, dict) and {"mission", "method", "seed"} <= set(row):
+            rows.append(row)
+        else:
+            torn = True
+    return rows, torn
+
+
+def _identity_difference(row: dict[str, Any], identity: dict[str, Any]) -> str | None:
+    """What differs between a stored row and the trial it would stand for, or None."""
+    if "mission_sha256" not in row:
+        return "the row was written without a mission hash (by an older stlplan)"
+    if row["mission_sha256"] != identity["mission_sha256"]:
+        return (f"the mission file changed (sha256 {row['mission_sha256'][:12]}... in the row, "
+                f"{identity['mission_sha256'][:12]}... now)")
+    old, new = row.get("settings") or {}, identity["settings"]
+    changed = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
+    if changed:
+        return "settings changed: " + ", ".join(
+            f"{k} {old.get(k)!r} -> {new.get(k)!r}" for k in changed)
+    if row.get("judge") != identity["judge"]:
+        return "the judge's settings changed"
+    if row.get("certify_time_limit") != identity["certify_time_limit"]:
+        return (f"certify time limit {row.get('certify_time_limit')!r} -> "
+                f"{identity['certify_time_limit']!r}")
+    return None
 
 
 def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
@@ -217,6 +272,7 @@ def run_bench(
     scheduler: str | None = None,
     connect_timeout: float = 30.0,
     on_row: Callable[[dict[str, Any], int, int], None] | None = None,
+    restart: bool = False,
 ) -> list[dict[str, Any]]:
     """Run every trial not yet in ``out_dir/results.jsonl``; append each row as it ends.
 
@@ -225,18 +281,42 @@ def run_bench(
     such as ``tcp://host:8786``) sends each trial as a task to an existing Dask distributed
     cluster instead, whose workers need only this package installed. Plan files are written
     by the workers, so with a remote cluster ``out_dir`` should be on a shared file system.
-    Returns all rows.
+    A resume checks every stored row against the trial it stands for (mission sha256 and
+    every setting, :func:`trial_identity`) and refuses (SpecError) on any difference unless
+    ``restart``, which discards the old rows. Repeated trials are run once. Only this
+    process appends to the results file, one whole line at a time, after dropping a torn
+    last line. Returns all rows.
     """
     from ..io import write_atomic
     from ..mission.loader import load_mission
 
+    if out_dir.exists() and not out_dir.is_dir():
+        raise SpecError(f"--output {out_dir} is a file; bench writes a folder")
     out_dir.mkdir(parents=True, exist_ok=True)
     plans = out_dir / "plans"
     plans.mkdir(exist_ok=True)
     results = out_dir / "results.jsonl"
-    rows = read_rows(results)
-    done = {(r["mission"], r["method"], int(r["seed"])) for r in rows}
+    trials = list(dict.fromkeys(trials))
     names = {t.mission: load_mission(t.mission).name for t in trials}
+    identities = {t: trial_identity(t) for t in trials}
+    rows, torn = _read_rows(results)
+    if restart and rows:
+        rows, torn = [], True
+    wanted = {t.key(names[t.mission]): t for t in trials}
+    for row in rows:
+        trial = wanted.get((row["mission"], row["method"], int(row["seed"])))
+        if trial is None:
+            continue
+        why = _identity_difference(row, identities[trial])
+        if why is not None:
+            raise SpecError(
+                f"{results} holds a row for {row['mission']} {row['method']} seed "
+                f"{row['seed']} that does not match this run: {why}; use another --output "
+                "folder, or --restart to discard the old rows"
+            )
+    if torn:  # rewrite without the torn line, so the next append starts on a fresh line
+        write_atomic(results, "".join(json.dumps(r) + "\n" for r in rows))
+    done = {(r["mission"], r["method"], int(r["seed"])) for r in rows}
     todo = [t for t in trials if t.key(names[t.mission]) not in done]
     total = len(todo)
 

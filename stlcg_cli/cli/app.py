@@ -56,4 +56,7 @@ app.command("plot")(plot)
 
 def main() -> None:
     """Console-script entry point."""
+    from .exits import install_signal_handlers
+
+    install_signal_handlers()
     app()

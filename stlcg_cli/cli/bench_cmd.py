@@ -31,6 +31,8 @@ def bench(
                        "the whole chi box (columns certified, certify_lower, ...).")] = False,
     certify_time_limit: Annotated[float, typer.Option(help="Time limit of each certification "
                                   "in seconds.")] = 60.0,
+    restart: Annotated[bool, typer.Option("--restart", help="Discard the rows already in the "
+                       "output folder instead of resuming.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
@@ -66,7 +68,7 @@ def bench(
     trials = [Trial(str(m), method, s, options(i, method), limit)
               for i, m in enumerate(missions) for method in method_list for s in seed_list]
     if quiet or not sys.stderr.isatty():
-        run_bench(trials, output, workers=workers, scheduler=scheduler)
+        run_bench(trials, output, workers=workers, scheduler=scheduler, restart=restart)
     else:
         from rich.console import Console
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -87,5 +89,6 @@ def bench(
                            description=f"{successes[0]} successes; last: {row['mission']} "
                            f"{row['method']} seed {row['seed']}")
 
-            run_bench(trials, output, workers=workers, scheduler=scheduler, on_row=on_row)
+            run_bench(trials, output, workers=workers, scheduler=scheduler, on_row=on_row,
+                      restart=restart)
     print((output / "summary.md").read_text(), end="")

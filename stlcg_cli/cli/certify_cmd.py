@@ -95,6 +95,14 @@ def certify(
     Exit 0 certified (lower bound > 0), 1 violated (a counterexample), 4 inconclusive.
     """
     check_budget(max_boxes, tolerance, time_limit)
+    if seed < 0:
+        from ..errors import SpecError
+
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "report", inputs=[plan_file])
     from .jaxsetup import init_jax
 
     init_jax(x64=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import traceback
@@ -18,6 +19,14 @@ VIOLATED = 1  #: the spec is violated, or a counterexample was found
 BAD_INPUT = 2  #: bad input: a spec, trace, mission or plan that cannot be used
 FAILURE = 3  #: solver or numerical failure
 INCONCLUSIVE = 4  #: certification ran out of budget before proving or refuting the spec
+INTERRUPTED = 130  #: SIGINT (Ctrl-C): 128 + 2, the shell convention
+TERMINATED = 143  #: SIGTERM: 128 + 15
+BROKEN_PIPE = 141  #: stdout closed by the reader (``| head``): 128 + SIGPIPE, silently
+
+
+class Terminated(BaseException):
+    """Raised by the SIGTERM handler so that ``finally`` blocks and the atomic writer's
+    clean-up run before the process exits 143."""
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -39,8 +48,15 @@ def handle_errors(fn: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
-        except (typer.Exit, typer.Abort, KeyboardInterrupt):
+        except (typer.Exit, typer.Abort):
             raise
+        except KeyboardInterrupt:
+            raise fail("interrupted", INTERRUPTED) from None
+        except Terminated:
+            raise fail("terminated", TERMINATED) from None
+        except BrokenPipeError:
+            _silence_stdout()
+            raise typer.Exit(BROKEN_PIPE) from None
         except SpecError as err:
             if debug_enabled():
                 traceback.print_exc()
@@ -53,3 +69,23 @@ def handle_errors(fn: F) -> F:
             ) from None
 
     return wrapper  # type: ignore[return-value]
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe, point stdout at /dev/null so the interpreter's final flush does
+    not fail again (the Python documentation's recipe)."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+
+
+def install_signal_handlers() -> None:
+    """SIGTERM raises :class:`Terminated` in the main thread (clean-up, then exit 143)."""
+    import signal
+
+    def on_term(signum: int, frame: object) -> None:
+        raise Terminated()
+
+    # ValueError: not the main thread; OSError: a platform without SIGTERM
+    with contextlib.suppress(ValueError, OSError):
+        signal.signal(signal.SIGTERM, on_term)

@@ -29,6 +29,12 @@ def falsify(
     for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
         if value < 1:
             raise SpecError(f"--{name} must be at least 1, got {value}")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "report", inputs=[plan_file])
     from .jaxsetup import init_jax
 
     init_jax(x64=True)

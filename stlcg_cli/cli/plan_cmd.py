@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from .exits import FAILURE, OK, VIOLATED, fail, handle_errors
+from .exits import FAILURE, INTERRUPTED, OK, TERMINATED, VIOLATED, Terminated, fail, handle_errors
 
 
 class Method(str, Enum):
@@ -56,10 +56,16 @@ def plan(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not."""
+    from ..io import check_output, safe_file_name
     from ..mission.loader import load_mission
     from .jaxsetup import init_jax
 
     mission = load_mission(mission_file)
+    if seed is not None and seed < 0:
+        raise fail(f"--seed must be a non-negative integer, got {seed}")
+    target = check_output(output or Path(safe_file_name(mission.name, ".plan.json")),
+                          "plan file",
+                          inputs=[p for p in (mission_file, gain_from, chi_file) if p])
     init_jax(x64=True)
     from ..planning.planfile import plan_document, write_plan
     from ..planning.planner import plan as run_plan
@@ -81,14 +87,15 @@ def plan(
     mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
     if seed is None:
         seed = int(mission.planner.get("seed", 0))
-    target = output or Path(f"{mission.name}.plan.json")
     rounds = settings.max_rounds if settings.method == "cg" else 1
     try:
         with round_progress(rounds, quiet) as progress:
             result = run_plan(mission, settings, seed=seed, progress=progress,
                               mip_examples=mip_examples, mip_gain=mip_gain)
     except KeyboardInterrupt:
-        raise fail("interrupted: no plan was written", FAILURE) from None
+        raise fail("interrupted: no plan was written", INTERRUPTED) from None
+    except Terminated:
+        raise fail("terminated: no plan was written", TERMINATED) from None
     write_plan(result, target)
     doc = plan_document(result)
     if as_json:

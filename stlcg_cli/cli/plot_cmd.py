@@ -17,7 +17,10 @@ def plot(
     output: Annotated[Path, typer.Option("--output", "-o", help="PNG file to write.")],
 ) -> None:
     """Draw a plan (trajectories, regions, robustness over time) or a bench folder."""
+    from ..io import check_output
     from .jaxsetup import init_jax
+
+    check_output(output, "figure", inputs=[target])
 
     init_jax(x64=True)
     from ..plots.figures import plot as draw

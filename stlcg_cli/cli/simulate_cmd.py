@@ -69,6 +69,12 @@ def simulate(
     from ..mission.spaces import chi_from_values, exogenous_space
     from .jaxsetup import init_jax
 
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "trajectories",
+                     inputs=[p for p in (mission_file, chi_file) if p])
+
     init_jax(x64=True)
     from ..mission.simulate import initial_theta, simulate, table_names
 

@@ -134,3 +134,64 @@ def test_bench_certify_column_agrees_with_the_judge(mission, tmp_path):
     nominal = next(r for r in rows if r["method"] == "nominal")
     assert nominal["certified"] == "violated"  # the judge broke it, so certify must too
     assert "certified" in (out / "summary.md").read_text()
+
+
+def _fake_runs(monkeypatch):
+    """run_trial replaced by a cheap stand-in that still stores the real identity."""
+    import stlcg_cli.bench.trials as trials_module
+
+    calls = []
+
+    def fake(trial, plans_dir=None):
+        calls.append((trial.method, trial.seed))
+        return {"mission": "small-reach", "method": trial.method, "seed": trial.seed,
+                **trials_module.trial_identity(trial), "success": True, "judge_rho": 0.1,
+                "internal_rho": 0.1, "smooth_rho": 0.1, "examples": 1, "rounds": 1,
+                "effort": 0.0, "compile_s": 0.0, "optimise_s": 0.0, "wall_s": 0.0,
+                "status": "robust"}
+
+    monkeypatch.setattr(trials_module, "run_trial", fake)
+    return calls
+
+
+def test_resume_refuses_a_changed_mission_or_settings(tmp_path, monkeypatch):
+    calls = _fake_runs(monkeypatch)
+    mission = tmp_path / "m.yaml"
+    mission.write_text(SMALL)
+    out = tmp_path / "results"
+    run_bench([Trial(str(mission), "cg", 0)], out)
+    assert calls == [("cg", 0)]
+    row = read_rows(out / "results.jsonl")[0]
+    assert len(row["mission_sha256"]) == 64 and row["settings"]["method"] == "cg"
+    # same mission and settings: resumed, nothing rerun
+    run_bench([Trial(str(mission), "cg", 0)], out)
+    assert calls == [("cg", 0)]
+    # the mission edited under the same name: refused, naming the difference
+    mission.write_text(SMALL.replace("smoothing: 200", "smoothing: 300"))
+    with pytest.raises(SpecError, match="mission file changed"):
+        run_bench([Trial(str(mission), "cg", 0)], out)
+    # settings changed through a trial option
+    mission.write_text(SMALL)
+    with pytest.raises(SpecError, match="settings changed: mip_time_limit"):
+        run_bench([Trial(str(mission), "cg", 0, (("mip_time_limit", 5.0),))], out)
+    # told to start over: the old rows go, the trial runs again
+    mission.write_text(SMALL.replace("smoothing: 200", "smoothing: 300"))
+    rows = run_bench([Trial(str(mission), "cg", 0)], out, restart=True)
+    assert calls == [("cg", 0), ("cg", 0)] and len(rows) == 1
+    assert rows[0]["settings"]["smoothing"] == 300
+
+
+def test_torn_line_is_dropped_before_appending_and_repeats_merge(tmp_path, monkeypatch):
+    calls = _fake_runs(monkeypatch)
+    mission = tmp_path / "m.yaml"
+    mission.write_text(SMALL)
+    out = tmp_path / "results"
+    run_bench([Trial(str(mission), "cg", 0)], out)
+    with (out / "results.jsonl").open("a") as handle:
+        handle.write('{"mission": "small-rea')  # a crash mid-write
+    rows = run_bench([Trial(str(mission), "cg", s) for s in (0, 1, 1)], out)
+    assert calls == [("cg", 0), ("cg", 1)]  # seed 1 asked twice, run once
+    lines = (out / "results.jsonl").read_text().splitlines()
+    assert len(lines) == 2 and all(json.loads(line)["mission"] == "small-reach" for line in lines)
+    assert [r["seed"] for r in rows] == [0, 1]
+    assert parse_methods("cg,cg,dr32,cg") == ["cg", "dr32"]

@@ -145,7 +145,7 @@ def test_interrupted_plan_leaves_no_file(mission, tmp_path, monkeypatch):
     monkeypatch.setattr(planner, "plan", interrupted)
     out = tmp_path / "never.json"
     result = run("plan", mission, "-o", out)
-    assert result.exit_code == 3
+    assert result.exit_code == 130
     assert "interrupted" in result.stderr
     assert not out.exists() and not list(tmp_path.glob(".never.json*"))
 
