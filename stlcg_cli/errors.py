@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+#: Characters of a source line shown above the caret.
+_SHOWN = 120
+#: Longest message kept whole; the rest is replaced by a count (a 1 MB token is not echoed).
+_MESSAGE = 2000
+
 
 class SpecError(ValueError):
     """A located problem in user input: a message plus, when known, file, line and column.
@@ -19,6 +24,8 @@ class SpecError(ValueError):
         column: int | None = None,
         source: str | None = None,
     ) -> None:
+        if len(message) > _MESSAGE:
+            message = f"{message[:_MESSAGE]}... ({len(message) - _MESSAGE:,} more characters)"
         self.message = message
         self.text = text
         self.line = line
@@ -34,10 +41,16 @@ class SpecError(ValueError):
         lines = self.text.splitlines() or [""]
         if not 1 <= self.line <= len(lines):
             return head
-        src = lines[self.line - 1]
+        src = lines[self.line - 1].expandtabs(1)
         col = max(1, self.column or 1)
+        if len(src) > _SHOWN:  # show a window around the column, not a 1 MB line
+            start = max(0, min(col - 1 - _SHOWN // 2, len(src) - _SHOWN))
+            window = src[start:start + _SHOWN]
+            prefix = "..." if start > 0 else ""
+            suffix = "..." if start + _SHOWN < len(src) else ""
+            src, col = prefix + window + suffix, col - start + len(prefix)
         caret = " " * (col - 1) + "^"
-        return f"{head}\n    {src.expandtabs(1)}\n    {caret}"
+        return f"{head}\n    {src}\n    {caret}"
 
     def with_source(self, source: str) -> SpecError:
         """The same error, attributed to a file (or other named source)."""
@@ -61,5 +74,7 @@ def did_you_mean(name: str, candidates: list[str] | tuple[str, ...] | set[str]) 
     """A ' (did you mean X?)' suffix naming the closest candidate, or '' if none is close."""
     import difflib
 
+    if len(name) > 100:  # nothing is close to a very long name, and difflib is quadratic
+        return ""
     close = difflib.get_close_matches(name, sorted(candidates), n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""

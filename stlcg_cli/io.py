@@ -20,16 +20,42 @@ from .errors import SpecError
 def read_text_file(
     path: str | Path, what: str, *, encoding: str = "utf-8", source: str | None = None
 ) -> str:
-    """The text of a user's input file; SpecError (exit 2) naming ``what`` if unreadable."""
+    """The text of a user's input file; SpecError (exit 2) naming ``what`` if unreadable,
+    not a regular file (a device, a FIFO), or larger than its limit (``limits.FILE_BYTES``),
+    which is checked before anything is read."""
+    import stat
+
+    from .limits import FILE_BYTES
+
     path = Path(path)
+    limit = FILE_BYTES.get(what, FILE_BYTES["mission file"])
     try:
-        return path.read_text(encoding=encoding)
+        info = path.stat()
+        if stat.S_ISDIR(info.st_mode):
+            raise SpecError(f"{path} is a directory, not a {what}", source=source)
+        if not stat.S_ISREG(info.st_mode):
+            raise SpecError(f"{path} is not a regular file (a device or a pipe?); "
+                            f"give a {what}", source=source)
+        if info.st_size > limit:
+            raise SpecError(f"{what} {path} has {info.st_size:,} bytes, above the limit of "
+                            f"{limit:,}", source=source)
+        with path.open("rb") as handle:
+            data = handle.read(limit + 1)
+        if len(data) > limit:  # grew while we looked
+            raise SpecError(f"{what} {path} is larger than the limit of {limit:,} bytes",
+                            source=source)
+        # universal newlines, as Path.read_text does
+        return data.decode(encoding).replace("\r\n", "\n").replace("\r", "\n")
     except FileNotFoundError:
         raise SpecError(f"no such {what}: {path}", source=source) from None
     except IsADirectoryError:
         raise SpecError(f"{path} is a directory, not a {what}", source=source) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SpecError(f"cannot read {what} {path}: {err}", source=source) from None
+    except UnicodeDecodeError as err:
+        raise SpecError(f"cannot read {what} {path}: not {encoding} text ({err.reason} at "
+                        f"byte {err.start})", source=source) from None
+    except OSError as err:
+        raise SpecError(f"cannot read {what} {path}: {err.strerror or err}",
+                        source=source) from None
 
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")

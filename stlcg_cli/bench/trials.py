@@ -48,11 +48,19 @@ class Trial:
 
 def parse_seeds(text: str) -> list[int]:
     """'0-49' or '0,3,7-9' to a list of seeds."""
+    from ..limits import COUNTS, SEED_MAX
+
     seeds: list[int] = []
     try:
         for part in text.split(","):
             lo, _, hi = part.strip().partition("-")
-            seeds.extend(range(int(lo), int(hi or lo) + 1))
+            first, last = int(lo), int(hi or lo)
+            if last > SEED_MAX or len(seeds) + max(0, last - first + 1) > COUNTS["seeds"]:
+                raise SpecError(f"--seeds {text!r}: more than {COUNTS['seeds']:,} seeds, or a "
+                                f"seed above {SEED_MAX}")
+            seeds.extend(range(first, last + 1))
+    except SpecError:
+        raise
     except ValueError:
         raise SpecError(f"--seeds takes a list such as 0-49 or 0,3,7-9, got {text!r}") from None
     if not seeds or min(seeds) < 0:

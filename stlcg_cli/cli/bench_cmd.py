@@ -42,10 +42,12 @@ def bench(
     """
     from ..bench.trials import Trial, parse_methods, parse_seeds, run_bench
     from ..errors import SpecError
+    from ..limits import check_count
     from ..mission.loader import load_mission
 
     if workers < 1:
         raise SpecError(f"--workers must be at least 1, got {workers}")
+    check_count("workers", workers, option="--workers")
     method_list = parse_methods(methods)
     seed_list = parse_seeds(seeds)
     for path in missions:

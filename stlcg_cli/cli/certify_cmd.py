@@ -22,6 +22,9 @@ def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
 
     if max_boxes < 1:
         raise SpecError(f"--max-boxes must be at least 1, got {max_boxes}")
+    from ..limits import check_count
+
+    check_count("max_boxes", max_boxes, option="--max-boxes")
     if not (tolerance >= 0 and math.isfinite(tolerance)):
         raise SpecError(f"--tolerance must be a non-negative number, got {tolerance}")
     if not (time_limit > 0 and math.isfinite(time_limit)):

@@ -25,10 +25,12 @@ def falsify(
 ) -> None:
     """Find the chi that minimises the plan's exact robustness. Exit 1 if it is <= 0."""
     from ..errors import SpecError
+    from ..limits import check_count
 
     for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
         if value < 1:
             raise SpecError(f"--{name} must be at least 1, got {value}")
+        check_count(name, value, option=f"--{name}")
     if seed < 0:
         raise SpecError(f"--seed must be a non-negative integer, got {seed}")
     if output is not None:

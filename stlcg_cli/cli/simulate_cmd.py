@@ -44,6 +44,10 @@ def read_chi_file(path: Path) -> list[dict[str, object]]:
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
         raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "
                         '[{"px": 11.0, "vy": -0.5}]')
+    from ..limits import CHI_ROWS
+
+    if len(data) > CHI_ROWS:
+        raise SpecError(f"{path}: {len(data):,} chi, above the limit of {CHI_ROWS:,}")
     return data
 
 

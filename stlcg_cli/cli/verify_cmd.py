@@ -38,9 +38,13 @@ def verify(
     With --certify: exit 0 only if certified, 1 if any chi violates it, 4 if inconclusive.
     """
     from ..errors import SpecError
+    from ..limits import check_count
 
     if samples < 0:
         raise SpecError(f"--samples must be >= 0, got {samples}")
+    check_count("samples", samples, option="--samples")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
     if certify:
         from .certify_cmd import check_budget
 
@@ -68,6 +72,10 @@ def verify(
     if given:
         checks.append(("given", chi_from_values(space, given, allow_outside=allow_outside,
                                                 where="--chi")))
+    from ..limits import check_batch
+    from ..mission.simulate import table_names
+
+    check_batch(samples, mission.steps + 1, len(table_names(mission)), "verify --samples")
     rng = np.random.default_rng(seed)
     random_chis = sample_uniform(space, rng, samples)
     theta = theta_arrays(loaded.theta)

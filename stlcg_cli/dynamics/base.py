@@ -32,6 +32,18 @@ class Model:
     linear: Callable[[Mapping[str, jax.Array], float], tuple[jax.Array, ...]] | None = None
     param_docs: Mapping[str, str] = field(default_factory=dict)
     disturbance_doc: str = ""
+    #: Where a parameter's value makes physical sense: "positive" (> 0), "nonnegative" (>= 0);
+    #: unlisted parameters take any finite value. Mission files are checked against it.
+    param_domains: Mapping[str, str] = field(default_factory=dict)
+
+    def param_problem(self, name: str, value: float) -> str | None:
+        """Why ``value`` is outside parameter ``name``'s domain, or None if it is inside."""
+        domain = self.param_domains.get(name)
+        if domain == "positive" and not value > 0:
+            return f"parameter '{name}' of model '{self.id}' must be positive"
+        if domain == "nonnegative" and not value >= 0:
+            return f"parameter '{name}' of model '{self.id}' must be >= 0"
+        return None
 
     def step(
         self, x: jax.Array, u: jax.Array, w: jax.Array, params: Mapping[str, jax.Array], dt: float

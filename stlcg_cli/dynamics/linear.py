@@ -84,6 +84,8 @@ CW_SATELLITE = Model(
         "mass": "chaser mass (kg)",
     },
     disturbance_doc="force (N) added to the thrust",
+    param_domains={"mu": "positive", "semi_major_axis": "positive",
+                   "mean_motion": "nonnegative", "mass": "positive"},
 )
 
 
@@ -115,6 +117,7 @@ def _double_integrator(dims: int) -> Model:
         linear=linear,
         param_docs={"mass": "mass (kg)"},
         disturbance_doc="force (N) added to the input, e.g. wind",
+        param_domains={"mass": "positive"},
     )
 
 

@@ -20,6 +20,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..dynamics.base import Model
 from ..dynamics.registry import get_model
 from ..errors import SpecError, did_you_mean
+from ..limits import COUNTS, HORIZON_STEPS, SEED_MAX
 from ..stl import ast
 from ..stl.analysis import interval_steps
 from ..stl.parser import formula_references, parse_expression, parse_formula, resolve_references
@@ -250,6 +251,10 @@ class _Reader:
             for key, key_node, value_node in doc.mapping(f["params"][1], "dynamics.params"):
                 self.check_param(key, key_node, model, "dynamics.params")
                 params[key] = doc.number(value_node, f"dynamics.params.{key}")
+                problem = model.param_problem(key, params[key])
+                if problem is not None:
+                    raise self.err(f"dynamics.params.{key}: {problem}, got "
+                                   f"{_fmt(params[key])}", value_node)
         return model, params
 
     def check_param(self, key: str, key_node: Node, model: Model, where: str) -> None:
@@ -285,6 +290,11 @@ class _Reader:
                 f"time.horizon {_fmt(horizon)} s must be a whole number of steps of "
                 f"dt = {_fmt(dt)} s (it is {ratio:.6g} steps)",
                 horizon_node,
+            )
+        if steps > HORIZON_STEPS:
+            raise self.err(
+                f"time.horizon / time.dt is {steps:,} steps, above the limit of "
+                f"{HORIZON_STEPS:,}", horizon_node,
             )
         return horizon, dt, int(steps)
 
@@ -731,6 +741,12 @@ class _Reader:
             for key, key_node, value_node in doc.mapping(f["params"][1], "exogenous.params"):
                 self.check_param(key, key_node, model, "exogenous.params")
                 params[key] = self.box(value_node, f"exogenous.params.{key}")
+                for end in (params[key].lo, params[key].hi):
+                    problem = model.param_problem(key, end)
+                    if problem is not None:
+                        raise self.err(f"exogenous.params.{key}: {problem}; the box "
+                                       f"[{_fmt(params[key].lo)}, {_fmt(params[key].hi)}] "
+                                       "leaves it", value_node)
         if "disturbance" in f:
             for key, key_node, value_node in doc.mapping(f["disturbance"][1],
                                                          "exogenous.disturbance"):
@@ -779,6 +795,10 @@ class _Reader:
         for key in PLANNER_KEYS:
             if key in f:
                 out[key] = checks[PLANNER_KEYS[key]](f[key][1], f"planner.{key}")
+                limit = SEED_MAX if key == "seed" else COUNTS.get(key)
+                if limit is not None and isinstance(out[key], int) and out[key] > limit:
+                    raise self.err(f"planner.{key} is {out[key]:,}, above the limit of "
+                                   f"{limit:,}", f[key][1])
         return out
 
     def _bounded(self, value: float, node: Node, what: str, least: float, expected: str):

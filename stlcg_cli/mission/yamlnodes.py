@@ -24,6 +24,7 @@ from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, did_you_mean
+from ..limits import NUMBER_CHARS
 
 _TAG_PREFIX = "tag:yaml.org,2002:"
 _MAP = _TAG_PREFIX + "map"
@@ -164,6 +165,10 @@ class Document:
         if not isinstance(node, ScalarNode):
             self._check_collection_tag(node, what)
             raise self.error(f"{what} must be a single value, not {kind_of(node)}", node)
+        if (node.tag.endswith((":int", ":float")) and isinstance(node.value, str)
+                and len(node.value) > NUMBER_CHARS):
+            raise self.error(f"{what}: a number of {len(node.value):,} characters; numbers "
+                             f"have at most {NUMBER_CHARS}", node)
         try:
             return self._constructor.construct_object(node, deep=True)
         except ConstructorError:

@@ -29,6 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import SpecError
+from ..limits import check_count
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
@@ -103,6 +104,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
                  "adversary_budget", "adversary_restarts", "adversary_iterations"):
         if int(getattr(settings, name)) < 1:
             raise SpecError(f"{name} must be at least 1, got {getattr(settings, name)}")
+        check_count(name, int(getattr(settings, name)))
     if not settings.mip_time_limit > 0:
         raise SpecError(f"mip_time_limit must be positive, got {settings.mip_time_limit}")
     if int(settings.mip_facets) < 4:
