@@ -65,9 +65,16 @@ def model_ids() -> list[str]:
     return [*BUILTINS, *(i for i in _plugin_entries() if i not in BUILTINS)]
 
 
+class PluginExitError(Exception):
+    """A plugin called ``sys.exit`` (or raised SystemExit) while being imported."""
+
+
 def _load(entry: ModelEntry) -> Model:
     module_name, _, attribute = entry.target.partition(":")
-    module = importlib.import_module(module_name)
+    try:
+        module = importlib.import_module(module_name)
+    except SystemExit as err:  # a plugin must not end the process (or fake its exit code)
+        raise PluginExitError(f"it called sys.exit({err.code!r}) on import") from None
     model = getattr(module, attribute) if attribute else module
     if callable(model) and not isinstance(model, Model):
         model = model()

@@ -29,6 +29,7 @@ BUILTIN_IDS = [
 
 GOOD_MODULE = "stlplan_test_fake_plugin_good"
 BROKEN_MODULE = "stlplan_test_fake_plugin_broken"
+EXITING_MODULE = "stlplan_test_fake_plugin_exits"
 GOOD_ID = "fake-integrator-1d"
 
 
@@ -104,7 +105,7 @@ class _FakePluginFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         self.imported: list[str] = []
 
     def find_spec(self, fullname, path=None, target=None):
-        if fullname in (GOOD_MODULE, BROKEN_MODULE):
+        if fullname in (GOOD_MODULE, BROKEN_MODULE, EXITING_MODULE):
             return importlib.machinery.ModuleSpec(fullname, self)
         return None
 
@@ -115,6 +116,8 @@ class _FakePluginFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         self.imported.append(module.__name__)
         if module.__name__ == BROKEN_MODULE:
             raise ImportError("No module named 'some_missing_dependency'")
+        if module.__name__ == EXITING_MODULE:
+            sys.exit(0)
         module.MODEL = _make_good_model()
         module.NOT_A_MODEL = 42
         module.make_model = _make_good_model
@@ -122,12 +125,12 @@ class _FakePluginFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
 @pytest.fixture
 def finder(monkeypatch):
-    for name in (GOOD_MODULE, BROKEN_MODULE):
+    for name in (GOOD_MODULE, BROKEN_MODULE, EXITING_MODULE):
         sys.modules.pop(name, None)
     f = _FakePluginFinder()
     monkeypatch.setattr(sys, "meta_path", [f, *sys.meta_path])
     yield f
-    for name in (GOOD_MODULE, BROKEN_MODULE):
+    for name in (GOOD_MODULE, BROKEN_MODULE, EXITING_MODULE):
         sys.modules.pop(name, None)
 
 
@@ -271,3 +274,13 @@ def test_entry_points_failure_warns_and_keeps_builtins(monkeypatch):
     with pytest.warns(PluginWarning):
         assert [m.id for m in all_models()] == list(reg.BUILTINS)
     assert get_model("single-integrator").id == "single-integrator"
+
+
+def test_plugin_calling_sys_exit_is_a_failed_plugin_not_an_exit(monkeypatch, finder):
+    """A plugin that calls sys.exit(0) on import must not end the process (nor fake exit 0)."""
+    _install(monkeypatch, ("exiting", f"{EXITING_MODULE}:MODEL"), (GOOD_ID, f"{GOOD_MODULE}:MODEL"))
+    with pytest.warns(PluginWarning, match=r"exiting.*sys.exit\(0\)"):
+        ids = [m.id for m in all_models()]
+    assert GOOD_ID in ids and "exiting" not in ids
+    with pytest.raises(stlcg_cli.SpecError, match=r"sys.exit\(0\)"):
+        get_model("exiting")
