@@ -23,6 +23,9 @@ def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
 
     if max_boxes < 1:
         raise SpecError(f"--max-boxes must be at least 1, got {max_boxes}")
+    from ..limits import check_count
+
+    check_count("max_boxes", max_boxes, option="--max-boxes")
     if not (tolerance >= 0 and math.isfinite(tolerance)):
         raise SpecError(f"--tolerance must be a non-negative number, got {tolerance}")
     if not (time_limit > 0 and math.isfinite(time_limit)):
@@ -106,6 +109,14 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
              quiet: bool) -> None:
     """The body of `certify`, reporting its cases to ``rep``."""
     check_budget(max_boxes, tolerance, time_limit)
+    if seed < 0:
+        from ..errors import SpecError
+
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "report", inputs=[plan_file])
     from .jaxsetup import init_jax
 
     init_jax(x64=True)

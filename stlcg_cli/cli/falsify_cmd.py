@@ -35,10 +35,18 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
              seed: int, output: Path | None, as_json: bool) -> None:
     """The body of `falsify`, reporting its cases to ``rep``."""
     from ..errors import SpecError
+    from ..limits import check_count
 
     for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
         if value < 1:
             raise SpecError(f"--{name} must be at least 1, got {value}")
+        check_count(name, value, option=f"--{name}")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "report", inputs=[plan_file])
     from .jaxsetup import init_jax
 
     init_jax(x64=True)

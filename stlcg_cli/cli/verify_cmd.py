@@ -59,9 +59,13 @@ def _verify(
 ) -> None:
     """The body of `verify`, reporting its cases to ``rep``."""
     from ..errors import SpecError
+    from ..limits import check_count
 
     if samples < 0:
         raise SpecError(f"--samples must be >= 0, got {samples}")
+    check_count("samples", samples, option="--samples")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
     if certify:
         from .certify_cmd import check_budget
 
@@ -99,6 +103,10 @@ def _verify(
     if given:
         checks.append(("given", chi_from_values(space, given, allow_outside=allow_outside,
                                                 where="--chi")))
+    from ..limits import check_batch
+    from ..mission.simulate import table_names
+
+    check_batch(samples, mission.steps + 1, len(table_names(mission)), "verify --samples")
     rng = np.random.default_rng(seed)
     random_chis = sample_uniform(space, rng, samples)
     theta = theta_arrays(loaded.theta)
