@@ -21,7 +21,7 @@ jobs:
       - name: Install
         run: pip install "stlplan[all]"   # or: pip install ".[all]" inside this repository
       - name: Check the mission files
-        run: stlplan check specs/*.yaml --github --junit reports/check.xml
+        run: mkdir -p reports && stlplan check specs/*.yaml --github --junit reports/check.xml
       - name: Plan
         run: stlplan plan "$MISSION" -o "$PLAN"
       - name: Verify on random exogenous parameters

@@ -41,6 +41,8 @@ def check(
     """Parse each SPEC or validate each mission file; print it normalised, with its horizon and
     signal names. Exit 2 if any is invalid (all are checked)."""
     reporter = Reporter("check", junit, github, as_json)
+    reporter.check_target([s for s in specs if is_mission_argument(s)]
+                          + [s[1:] for s in specs if s.startswith("@")])
     documents: list[dict[str, Any]] = []
     failed = False
     for argument in specs:

@@ -34,6 +34,13 @@ class Reporter:
     suites: list[Suite] = field(default_factory=list)
     warnings: list[SpecError] = field(default_factory=list)
 
+    def check_target(self, inputs: Sequence[str | Path] = ()) -> None:
+        """Refuse a --junit target that cannot be written (before any work is done)."""
+        if self.junit is not None:
+            from ..io import check_output
+
+            check_output(self.junit, "JUnit report", inputs=inputs, option="--junit")
+
     @property
     def wanted(self) -> bool:
         return self.junit is not None or self.github
@@ -71,6 +78,7 @@ def reporting(
 ) -> Iterator[Reporter]:
     """A Reporter for a command; on bad input the reports get an error case (then exit 2)."""
     reporter = Reporter(command, junit, github, as_json)
+    reporter.check_target([subject])
     try:
         yield reporter
     except SpecError as err:

@@ -90,9 +90,7 @@ def _case(parent: ET.Element, case: Case) -> None:
 
 
 def write_junit(path: str | Path, suites: Sequence[Suite], **kwargs) -> None:
-    """Write the JUnit XML document atomically (the old file or the new, never half), making
-    its folder if needed."""
+    """Write the JUnit XML document atomically (the old file or the new, never half)."""
     from ..io import write_atomic
 
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     write_atomic(path, junit_xml(suites, **kwargs))

@@ -251,3 +251,14 @@ def test_a_bad_plan_file_gives_an_error_case(plans):
     (case,) = cases(report).values()
     assert case.find("error").get("type") == "spec-error"
     assert "truncated JSON" in case.find("error").get("message")
+
+
+def test_a_junit_target_that_cannot_be_written_is_refused_first(plans, tmp_path):
+    result = invoke("verify", str(plans["good"]), "--junit", str(tmp_path / "no" / "r.xml"))
+    assert result.exit_code == 2 and "--junit" in result.stderr and "does not exist" in \
+        result.stderr
+    mission = plans["mission"]
+    before = mission.read_text()
+    result = invoke("check", str(mission), "--junit", str(mission))
+    assert result.exit_code == 2 and "also an input" in result.stderr
+    assert mission.read_text() == before
