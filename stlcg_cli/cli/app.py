@@ -56,7 +56,19 @@ app.command("plot")(plot)
 
 def main() -> None:
     """Console-script entry point."""
-    from .exits import install_signal_handlers
+    from .exits import INTERRUPTED, TERMINATED, install_signal_handlers
 
     install_signal_handlers()
-    app()
+    try:
+        app()
+    except SystemExit as done:
+        if done.code in (INTERRUPTED, TERMINATED):
+            # Clean-up already ran (finally blocks, the atomic writer); skip the interpreter's
+            # teardown, where XLA's threads can crash a process stopped mid-computation.
+            import os
+            import sys
+
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(int(done.code))
+        raise
