@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from .ci import GithubOption, JunitOption, Reporter, reporting
 from .exits import INCONCLUSIVE, OK, VIOLATED, handle_errors
 
 #: Exit code of each verdict.
@@ -22,6 +23,9 @@ def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
 
     if max_boxes < 1:
         raise SpecError(f"--max-boxes must be at least 1, got {max_boxes}")
+    from ..limits import check_count
+
+    check_count("max_boxes", max_boxes, option="--max-boxes")
     if not (tolerance >= 0 and math.isfinite(tolerance)):
         raise SpecError(f"--tolerance must be a non-negative number, got {tolerance}")
     if not (time_limit > 0 and math.isfinite(time_limit)):
@@ -89,12 +93,30 @@ def certify(
                       "(JSON).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
+    junit: JunitOption = None,
+    github: GithubOption = False,
 ) -> None:
     """Prove the plan robust over the whole chi box, or refute it.
 
     Exit 0 certified (lower bound > 0), 1 violated (a counterexample), 4 inconclusive.
     """
+    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+        _certify(rep, plan_file, max_boxes, tolerance, time_limit, seed, output, as_json, quiet)
+
+
+def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
+             time_limit: float, seed: int, output: Path | None, as_json: bool,
+             quiet: bool) -> None:
+    """The body of `certify`, reporting its cases to ``rep``."""
     check_budget(max_boxes, tolerance, time_limit)
+    if seed < 0:
+        from ..errors import SpecError
+
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    if output is not None:
+        from ..io import check_output
+
+        check_output(output, "report", inputs=[plan_file])
     from .jaxsetup import init_jax
 
     init_jax(x64=True)
@@ -112,6 +134,15 @@ def certify(
         "settings": {"max_boxes": max_boxes, "tolerance": tolerance, "time_limit": time_limit,
                      "seed": seed},
     }
+    from ..mission.traps import mission_warnings
+    from ..planning.outcomes import certify_outcomes, plan_locations
+    from ..reports.outcomes import outcome_cases
+
+    rep.warn(mission_warnings(loaded.mission))
+    rep.add(str(plan_file), outcome_cases(certify_outcomes(report),
+                                          f"stlplan.certify.{loaded.mission.name}",
+                                          plan_locations(loaded)),
+            mission=loaded.mission.name, plan=str(plan_file), verdict=result.verdict)
     if output is not None:
         write_atomic(output, dumps(report))
     if as_json:

@@ -23,13 +23,11 @@ def load_spec(argument: str) -> tuple[ast.Formula, str, str | None]:
     return parse_formula(text, source=source), text, source
 
 
-def load_spec_in_mission(argument: str | None, mission_path: str) -> ast.Formula:
-    """A mission file's spec (``argument`` None), or a CLI spec read with its names."""
-    from ..mission.loader import load_mission
+def warn_traps(formula: ast.Formula, text: str | None, source: str | None) -> None:
+    """Print a located warning on stderr for each trap in the formula (``a == b``)."""
+    import sys
 
-    mission = load_mission(mission_path)
-    if argument is None:
-        return mission.spec
-    text, source = read_spec(argument)
-    return parse_formula(text, mission.formulas, source=source, regions=mission.regions,
-                         groups=mission.groups)
+    from ..stl.traps import formula_warnings
+
+    for warning in formula_warnings(formula, text=text, source=source):
+        print(f"warning: {warning}", file=sys.stderr)
