@@ -48,8 +48,14 @@ class AffineLoop(NamedTuple):
 
 
 def structurally_affine(mission: Mission) -> bool:
-    """Whether the closed loop is affine in chi: a linear model, no model parameter in chi."""
-    return mission.model.linear is not None and not exogenous_space(mission).param_names
+    """Whether the closed loop is affine in chi: a linear model, no model parameter in chi and
+    no actuator saturation (a saturated loop is piecewise affine: the interval engine bounds
+    it)."""
+    return (
+        mission.model.linear is not None
+        and not exogenous_space(mission).param_names
+        and not (mission.design.kind == "tracking" and mission.design.actuator_limits)
+    )
 
 
 class AffineFitter:

@@ -22,7 +22,7 @@ from jax.extend import core
 
 from ..errors import SpecError
 from ..mission.model import Mission
-from ..mission.simulate import per_step, reference_lookup
+from ..mission.simulate import actuator_bounds, per_step, reference_lookup
 from ..mission.spaces import Theta, design_space, exogenous_space
 from . import inclusion as iv
 
@@ -243,6 +243,7 @@ def interval_rollout_fn(
         jnp.zeros(n), jnp.zeros(m), jnp.zeros(n_w), jnp.zeros(n_param)
     )
     tracking = d.kind == "tracking"
+    limits = actuator_bounds(mission)
 
     def rollout(theta: Theta, lo: jax.Array, hi: jax.Array) -> tuple[jax.Array, jax.Array]:
         dtype = lo.dtype
@@ -256,7 +257,12 @@ def interval_rollout_fn(
             if not tracking:
                 return IV(ref[0], ref[0])
             dx = iv.sub((x.lo, x.hi), (ref[1], ref[1]))
-            return IV(*iv.sub((ref[0], ref[0]), matvec(K, dx)))
+            u = IV(*iv.sub((ref[0], ref[0]), matvec(K, dx)))
+            if limits is None:
+                return u
+            # saturation is monotone: clipping both bounds encloses clip(u) exactly
+            u_lo, u_hi = (jnp.asarray(v, u.lo.dtype) for v in limits)
+            return IV(jnp.clip(u.lo, u_lo, u_hi), jnp.clip(u.hi, u_lo, u_hi))
 
         x_lo = jnp.asarray(x0_fixed, dtype)
         x_hi = jnp.asarray(x0_fixed, dtype)

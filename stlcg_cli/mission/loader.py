@@ -9,6 +9,7 @@ is documented in ``docs/mission-schema.md`` and, for editors, in
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from ..errors import SpecError, did_you_mean
 from ..stl import ast
 from ..stl.analysis import interval_steps
 from ..stl.parser import formula_references, parse_expression, parse_formula, resolve_references
-from .model import Box, Cost, Design, Exogenous, Mission, knot_count
+from .model import Box, Constraint, Cost, Design, Exogenous, Mission, knot_count
 from .yamlnodes import Document, compose
 
 TOP_LEVEL = (
@@ -38,6 +39,7 @@ TOP_LEVEL = (
     "design",
     "exogenous",
     "cost",
+    "constraints",
     "planner",
 )
 REQUIRED = ("name", "dynamics", "time", "spec", "design")
@@ -71,9 +73,11 @@ _MISPLACED = {
     for section, keys in (
         ("dynamics", ("model", "params")),
         ("time", ("horizon", "dt")),
-        ("design", ("kind", "bounds", "input_bounds", "knot_every", "interpolation", "init")),
+        ("design", ("kind", "bounds", "input_bounds", "knot_every", "interpolation", "init",
+                    "actuator_limits")),
         ("exogenous", ("disturbance",)),
-        ("cost", ("effort_weight",)),
+        ("cost", ("effort_weight", "state_weights", "state_targets", "input_weights",
+                  "terminal_weights")),
         ("planner", tuple(PLANNER_KEYS)),
     )
     for key in keys
@@ -203,7 +207,8 @@ class _Reader:
         spec_formula = resolve_references(spec.formula, formulas)
         design = self.design(top["design"][1], model, steps)
         exogenous = self.exogenous(top.get("exogenous"), model, fixed_nodes)
-        cost = self.cost(top.get("cost"))
+        cost = self.cost(top.get("cost"), model)
+        constraints = self.constraints(top.get("constraints"), model, signals, dt, steps)
         planner = self.planner(top.get("planner"))
 
         # The fixed part of the problem; exogenous components (chi) are overlaid on it, their
@@ -225,6 +230,7 @@ class _Reader:
             design=design,
             exogenous=exogenous,
             cost=cost,
+            constraints=constraints,
             planner=planner,
             description=description,
             source=doc.source,
@@ -508,15 +514,20 @@ class _Reader:
         common = ("kind", "knot_every", "interpolation", "init")
         if kind == "tracking":
             f = doc.fields(
-                node, "design", (*common, "bounds"), required=("kind", "bounds"),
+                node, "design", (*common, "bounds", "actuator_limits"),
+                required=("kind", "bounds"),
                 explain={"input_bounds": "a tracking design boxes every entry of theta with "
-                         "'bounds' (input_bounds belongs to open-loop designs)"},
+                         "'bounds' (input_bounds belongs to open-loop designs; actuator "
+                         "limits of a tracking design are 'actuator_limits')"},
             )
         else:
             f = doc.fields(
                 node, "design", (*common, "input_bounds"), required=("kind", "input_bounds"),
                 explain={"bounds": "an open-loop design boxes each input with 'input_bounds' "
-                         "('bounds' belongs to tracking designs)"},
+                         "('bounds' belongs to tracking designs)",
+                         "actuator_limits": "an open-loop design's inputs are already boxed "
+                         "by 'input_bounds'; actuator_limits saturate a tracking design's "
+                         "feedback"},
             )
         knot_every = 1
         if "knot_every" in f:
@@ -599,6 +610,7 @@ class _Reader:
             knot_every=knot_every,
             interpolation=interpolation,
             init=init_arrays,
+            actuator_limits=self.actuator_limits(f.get("actuator_limits"), model),
         )
 
     def init_array(
@@ -747,19 +759,185 @@ class _Reader:
                                             allow_number=True)
         return Exogenous(initial_state=states, params=params, disturbance=disturbance)
 
-    # ------------------------------------------------------------------ cost and planner
+    # ------------------------------------------------ constraints, actuator limits, costs
+    # (issue 11: hard constraints kept apart from the spec, saturation, quadratic costs)
 
-    def cost(self, entry: tuple[Node, Node] | None) -> Cost:
+    def actuator_limits(
+        self, entry: tuple[Node, Node] | None, model: Model
+    ) -> dict[str, tuple[float, float]]:
+        """design.actuator_limits: input -> [lo, hi] (either side may be null: unlimited)."""
+        if entry is None:
+            return {}
+        out: dict[str, tuple[float, float]] = {}
+        for key, key_node, value_node in self.doc.mapping(entry[1], "design.actuator_limits"):
+            self.check_input(key, key_node, model, "design.actuator_limits")
+            lo, hi = self.optional_pair(value_node, f"design.actuator_limits.{key}")
+            out[key] = (-np.inf if lo is None else lo, np.inf if hi is None else hi)
+        return {u: out[u] for u in model.inputs if u in out}
+
+    def check_input(self, key: str, key_node: Node, model: Model, where: str) -> None:
+        if key not in model.inputs:
+            raise self.err(
+                f"unknown input '{key}' in {where}{did_you_mean(key, list(model.inputs))}; "
+                f"model '{model.id}' has inputs: {', '.join(model.inputs)}",
+                key_node,
+            )
+
+    def optional_pair(self, node: Node, what: str) -> tuple[float | None, float | None]:
+        """[lo, hi] where either side may be null (unbounded), not both; lo <= hi."""
+        doc = self.doc
+        if not isinstance(node, SequenceNode):
+            raise self.err(f"{what} must be a list [lo, hi] (null for an open side), got "
+                           f"{doc.describe(node, what)}", node)
+        items = doc.sequence(node, what)
+        if len(items) != 2:
+            raise self.err(f"{what} must be a list [lo, hi] of two numbers (null for an open "
+                           f"side), got {len(items)} entries", node)
+        lo = None if doc.is_null(items[0]) else doc.number(items[0], f"{what}[0] (lo)")
+        hi = None if doc.is_null(items[1]) else doc.number(items[1], f"{what}[1] (hi)")
+        if lo is None and hi is None:
+            raise self.err(f"{what}: both sides are null; give at least one bound", node)
+        if lo is not None and hi is not None and lo > hi:
+            raise self.err(f"{what}: the bounds [{_fmt(lo)}, {_fmt(hi)}] are empty: lo > hi",
+                           node)
+        return lo, hi
+
+    def constraints(
+        self,
+        entry: tuple[Node, Node] | None,
+        model: Model,
+        signals: Mapping[str, ast.Expr],
+        dt: float,
+        steps: int,
+    ) -> dict[str, Constraint]:
+        """constraints: name -> {expr, bounds: [lo, hi], window: [a, b]} (window optional)."""
+        if entry is None:
+            return {}
+        doc = self.doc
+        known = [*model.states, *model.inputs, "t", *signals]
+        out: dict[str, Constraint] = {}
+        for key, key_node, value_node in doc.mapping(entry[1], "constraints"):
+            what = f"constraints.{key}"
+            f = doc.fields(
+                value_node, what, ("expr", "bounds", "window"), required=("expr", "bounds"),
+                explain={"input": "actuator limits of a tracking design (saturation inside "
+                         "the loop) go in design.actuator_limits; to bound the input the "
+                         "controller commands, write expr: <input>"},
+            )
+            expr_node = f["expr"][1]
+            text = doc.string(expr_node, f"{what}.expr")
+            try:
+                expr = parse_expression(text)
+            except SpecError as error:
+                raise doc.relocate(error, expr_node) from None
+            for n in _expression_names(expr):
+                if n.name not in known:
+                    raise self.err_in_string(
+                        f"unknown name '{n.name}' in constraint '{key}'"
+                        f"{did_you_mean(n.name, known)}; a constraint may use the states, "
+                        f"inputs, t and signals: {', '.join(known)}",
+                        expr_node, n.span,
+                    )
+            lo, hi = self.optional_pair(f["bounds"][1], f"{what}.bounds")
+            first, last, window = 0, steps, None
+            if "window" in f:
+                first, last, window = self.constraint_window(f["window"][1], what, dt, steps)
+            out[key] = Constraint(
+                name=key, expr=expr, text=text, lo=lo, hi=hi, first=first, last=last,
+                window=window, line=key_node.start_mark.line + 1,
+                column=key_node.start_mark.column + 1,
+            )
+        return out
+
+    def constraint_window(
+        self, node: Node, what: str, dt: float, steps: int
+    ) -> tuple[int, int, tuple[float, float]]:
+        """[a, b] in seconds, multiples of dt, 0 <= a <= b; b past the horizon is clamped."""
+        doc = self.doc
+        items = doc.sequence(node, f"{what}.window")
+        if len(items) != 2:
+            raise self.err(f"{what}.window must be a list [a, b] of two times in seconds, got "
+                           f"{len(items)} entries", node)
+        values = []
+        for i, item in enumerate(items):
+            raw = doc.scalar(item, f"{what}.window[{i}]")
+            if i == 1 and isinstance(raw, (float, str)) and str(raw).strip().lower() in (
+                "inf", ".inf", "+inf", "+.inf"
+            ):
+                values.append(math.inf)
+                continue
+            values.append(doc.number(item, f"{what}.window[{i}]"))
+        a, b = values
+        if a < 0:
+            raise self.err(f"{what}.window starts before t = 0 ({_fmt(a)} s)", items[0])
+        if a > b:
+            raise self.err(f"{what}.window [{_fmt(a)}, {_fmt(b)}] is empty: a > b", node)
+        if a > steps * dt * (1 + MULTIPLE_TOLERANCE):
+            raise self.err(f"{what}.window starts at {_fmt(a)} s, after the horizon "
+                           f"({_fmt(steps * dt)} s)", items[0])
+        bounds = []
+        for value, item, which in ((a, items[0], "start"), (b, items[1], "end")):
+            if math.isinf(value):
+                bounds.append(steps)
+                continue
+            ratio = value / dt
+            k = round(ratio)
+            if abs(ratio - k) > MULTIPLE_TOLERANCE * max(1.0, abs(ratio)):
+                raise self.err(f"{what}.window's {which} {_fmt(value)} s is not a multiple of "
+                               f"dt = {_fmt(dt)} s ({ratio:.6g} steps)", item)
+            bounds.append(min(int(k), steps))
+        return bounds[0], bounds[1], (a, b)
+
+    def cost(self, entry: tuple[Node, Node] | None, model: Model) -> Cost:
+        """cost: effort_weight (L1) and quadratic state, input and terminal weights."""
         if entry is None:
             return Cost()
-        f = self.doc.fields(entry[1], "cost", ("effort_weight",))
-        if "effort_weight" not in f:
-            return Cost()
-        node = f["effort_weight"][1]
-        weight = self.doc.number(node, "cost.effort_weight")
-        if weight < 0:
-            raise self.err(f"cost.effort_weight must be >= 0, got {_fmt(weight)}", node)
-        return Cost(effort_weight=weight)
+        doc = self.doc
+        keys = ("effort_weight", "state_weights", "state_targets", "input_weights",
+                "terminal_weights")
+        f = doc.fields(entry[1], "cost", keys)
+        weight = 0.0
+        if "effort_weight" in f:
+            node = f["effort_weight"][1]
+            weight = doc.number(node, "cost.effort_weight")
+            if weight < 0:
+                raise self.err(f"cost.effort_weight must be >= 0, got {_fmt(weight)}", node)
+        tables: dict[str, dict[str, float]] = {}
+        for key in keys[1:]:
+            tables[key] = {}
+            if key not in f:
+                continue
+            names = model.inputs if key == "input_weights" else model.states
+            noun = "input" if key == "input_weights" else "state"
+            for name, name_node, value_node in doc.mapping(f[key][1], f"cost.{key}"):
+                if name not in names:
+                    raise self.err(
+                        f"unknown {noun} '{name}' in cost.{key}{did_you_mean(name, list(names))}"
+                        f"; model '{model.id}' has {noun}s: {', '.join(names)}",
+                        name_node,
+                    )
+                value = doc.number(value_node, f"cost.{key}.{name}")
+                if key != "state_targets" and value < 0:
+                    raise self.err(f"cost.{key}.{name} must be >= 0, got {_fmt(value)}",
+                                   value_node)
+                tables[key][name] = value
+        if "state_targets" in f:
+            weighted = {*tables["state_weights"], *tables["terminal_weights"]}
+            for name, name_node, _ in doc.mapping(f["state_targets"][1], "cost.state_targets"):
+                if name not in weighted:
+                    raise self.err(
+                        f"cost.state_targets.{name} has no weight: give '{name}' a weight in "
+                        "cost.state_weights or cost.terminal_weights", name_node)
+        return Cost(
+            effort_weight=weight,
+            state_weights=tables["state_weights"],
+            state_targets=tables["state_targets"],
+            input_weights=tables["input_weights"],
+            terminal_weights=tables["terminal_weights"],
+        )
+
+
+    # ------------------------------------------------------------------ planner
 
     def planner(self, entry: tuple[Node, Node] | None) -> dict[str, object]:
         if entry is None:

@@ -37,6 +37,9 @@ class Design:
     knot_every: int = 1
     interpolation: str = "hold"
     init: Mapping[str, np.ndarray] = field(default_factory=dict)
+    #: Actuator limits of a tracking design: input -> (lo, hi). The applied input is
+    #: clip(u_ref - K (x - x_ref), lo, hi), inside the closed loop (see ``simulate``).
+    actuator_limits: Mapping[str, tuple[float, float]] = field(default_factory=dict)
 
 
 def knot_count(steps: int, knot_every: int, interpolation: str) -> int:
@@ -61,9 +64,45 @@ class Exogenous:
 
 @dataclass(frozen=True)
 class Cost:
-    """J = -rho + effort_weight * dt * sum_k ||u_k||_1 (the paper's total impulse)."""
+    """J = -rho + effort_weight * dt * sum_k ||u_k||_1 (the paper's total impulse)
+    + dt * sum_{k < T} [sum_i q_i (x_i,k - r_i)^2 + sum_j s_j u_j,k^2]
+    + sum_i p_i (x_i,T - r_i)^2,
+
+    with q = ``state_weights``, r = ``state_targets`` (0 where not given), s =
+    ``input_weights`` and p = ``terminal_weights``, all by component name.
+    """
 
     effort_weight: float = 0.0
+    state_weights: Mapping[str, float] = field(default_factory=dict)
+    state_targets: Mapping[str, float] = field(default_factory=dict)
+    input_weights: Mapping[str, float] = field(default_factory=dict)
+    terminal_weights: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def quadratic(self) -> bool:
+        """Whether any quadratic term has a weight."""
+        return bool(self.state_weights or self.input_weights or self.terminal_weights)
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A hard constraint lo <= expr <= hi at every step k with t_k in the window.
+
+    ``lo`` or ``hi`` may be None (one-sided). ``first`` and ``last`` are the window's steps
+    (inclusive, clamped to the horizon). ``line`` / ``column`` locate the constraint in the
+    mission file for later errors.
+    """
+
+    name: str
+    expr: ast.Expr
+    text: str
+    lo: float | None
+    hi: float | None
+    first: int
+    last: int
+    window: tuple[float, float] | None = None  # seconds, as written; None = every step
+    line: int | None = None
+    column: int | None = None
 
 
 @dataclass(frozen=True)
@@ -82,6 +121,7 @@ class Mission:
     design: Design
     exogenous: Exogenous
     cost: Cost = Cost()
+    constraints: Mapping[str, Constraint] = field(default_factory=dict)
     planner: Mapping[str, object] = field(default_factory=dict)
     description: str = ""
     source: str | None = None

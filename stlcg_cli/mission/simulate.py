@@ -55,8 +55,38 @@ def per_step(knot_values: jax.Array, lookup) -> jax.Array:
     return (1 - w) * knot_values[i0] + w * knot_values[i1]
 
 
+#: Gradient through a saturated input, as a fraction of the unsaturated one (see ``saturate``).
+SATURATION_LEAK = 0.1
+
+
+def saturate(u: jax.Array, lo: jax.Array, hi: jax.Array) -> jax.Array:
+    """clip(u, lo, hi) exactly in value; where u is clipped the gradient is SATURATION_LEAK
+    (a straight-through estimate, not the zero of jnp.clip), so an optimiser still learns how
+    a saturated command would act once back in range."""
+    clipped = jnp.clip(u, lo, hi)
+    outside = (u < lo) | (u > hi)
+    leak = SATURATION_LEAK * (u - jax.lax.stop_gradient(u))
+    return clipped + jnp.where(outside, leak, 0.0)
+
+
+def actuator_bounds(mission: Mission) -> tuple[np.ndarray, np.ndarray] | None:
+    """(lo, hi) per input of a tracking design's actuator limits (+-inf where unlimited), or
+    None without limits."""
+    limits = mission.design.actuator_limits
+    if mission.design.kind != "tracking" or not limits:
+        return None
+    inputs = mission.model.inputs
+    lo = np.array([limits.get(u, (-np.inf, np.inf))[0] for u in inputs], float)
+    hi = np.array([limits.get(u, (-np.inf, np.inf))[1] for u in inputs], float)
+    return lo, hi
+
+
 def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
-    """(theta, chi) -> Rollout for this mission; pure, jit/vmap/grad-able."""
+    """(theta, chi) -> Rollout for this mission; pure, jit/vmap/grad-able.
+
+    A tracking design with ``actuator_limits`` applies u = clip(u_ref - K (x - x_ref), lo, hi)
+    inside the loop (the table's input columns hold the applied, saturated input).
+    """
     model = mission.model
     space = exogenous_space(mission)
     design = design_space(mission)
@@ -70,6 +100,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         for name, expr in mission.signals.items()
     ]
     tracking = d.kind == "tracking"
+    limits = actuator_bounds(mission)
     constant: tuple[jax.Array, ...] | None = None
     if not space.param_names and model.linear is not None:
         # Parameters outside chi are constants: compute the exact discretisation once, in
@@ -93,7 +124,11 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             x_ref = per_step(theta["x_ref"], lookup)
 
             def control(x: jax.Array, ref: tuple[jax.Array, jax.Array]) -> jax.Array:
-                return ref[0] - K @ (x - ref[1])
+                u = ref[0] - K @ (x - ref[1])
+                if limits is None:
+                    return u
+                return saturate(u, jnp.asarray(limits[0], u.dtype),
+                                jnp.asarray(limits[1], u.dtype))
 
             refs = (u_ref, x_ref)
         else:

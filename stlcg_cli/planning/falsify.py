@@ -9,7 +9,7 @@ shapes, so repeated calls (one per planner round) never recompile.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import jax
 import jax.numpy as jnp
@@ -23,18 +23,26 @@ from .problem import Problem, corners, latin_hypercube
 @dataclass(frozen=True)
 class FalsifySettings:
     """How hard the adversary looks: ``budget`` sampled chi (corners first, then a Latin
-    hypercube), ``restarts`` local searches of ``iterations`` steps from the worst of them."""
+    hypercube), ``restarts`` local searches of ``iterations`` steps from the worst of them
+    for the spec, and ``constraint_restarts`` (default max(1, restarts // 4)) more for each
+    hard constraint, from the samples where that constraint's margin is lowest."""
 
     budget: int = 512
     corner_limit: int = 256
     restarts: int = 16
     iterations: int = 100
     learning_rate: float = 0.05
+    constraint_restarts: int | None = None
+
+    def restarts_per_constraint(self) -> int:
+        if self.constraint_restarts is not None:
+            return int(self.constraint_restarts)
+        return max(1, self.restarts // 4)
 
 
 @dataclass(frozen=True)
 class FalsifyResult:
-    chi: np.ndarray  # the worst chi found
+    chi: np.ndarray  # the worst chi found for the spec
     rho: float  # its exact robustness
     rho_smooth: float
     formulas: np.ndarray  # exact robustness of each named formula at the worst chi
@@ -42,6 +50,38 @@ class FalsifyResult:
     effort_nominal: float  # effort at the nominal chi
     evaluated: int  # chi evaluated exactly (samples plus every local-search iterate)
     seconds: float
+    # Hard constraints, each searched on its own: the lowest exact margin found, the chi and
+    # the time step where it occurs, and the margin at the nominal chi.
+    constraint_names: tuple[str, ...] = ()
+    constraint_margins: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    constraint_chis: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    constraint_steps: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    constraints_nominal: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def constraints_hold(self) -> bool:
+        """Whether every constraint held (margin >= 0) on every chi tried."""
+        return bool(np.all(self.constraint_margins >= 0))
+
+    @property
+    def worst_margin(self) -> float:
+        """The lowest constraint margin found (+inf without constraints)."""
+        return float(np.min(self.constraint_margins)) if self.constraint_margins.size else (
+            float("inf"))
+
+    @property
+    def robust(self) -> bool:
+        """The spec's exact robustness > 0 and every constraint margin >= 0 on every chi tried."""
+        return bool(self.rho > 0) and self.constraints_hold
+
+    def violating_chi(self) -> np.ndarray | None:
+        """The chi to learn from: the spec's worst case if it fails, else the chi of the most
+        violated constraint; None if the plan held."""
+        if not self.rho > 0:
+            return self.chi
+        if not self.constraints_hold:
+            return self.constraint_chis[int(np.argmin(self.constraint_margins))]
+        return None
 
 
 class Falsifier:
@@ -52,56 +92,91 @@ class Falsifier:
         self.settings = settings
         lower, upper = problem.chi_lower, problem.chi_upper
         width = upper - lower
-        exact = jax.vmap(problem.rho_exact, in_axes=(None, 0))
-        smooth_grad = jax.vmap(jax.grad(problem.rho_smooth, argnums=1), in_axes=(None, 0))
+        n_c = len(problem.constraint_names)
+        exact = jax.vmap(problem.values_exact, in_axes=(None, 0))  # (B, 1 + n_c)
+
+        def objective(theta: Theta, chi: jax.Array, j: jax.Array) -> jax.Array:
+            return problem.values_smooth(theta, chi)[j]
+
+        smooth_grad = jax.vmap(jax.grad(objective, argnums=1), in_axes=(None, 0, 0))
         optimizer = optax.adam(settings.learning_rate)
         iterations = settings.iterations
         restarts = settings.restarts
+        per_constraint = settings.restarts_per_constraint()
         budget = settings.budget
+        # which objective each local search follows: restarts for the spec, then
+        # per_constraint for each constraint
+        goal = np.concatenate([np.zeros(restarts, int),
+                               np.repeat(np.arange(1, n_c + 1), per_constraint)])
+        self._starts = len(goal)
+        goal_j = jnp.asarray(goal)
 
-        def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
+        def nan_low(v: jax.Array) -> jax.Array:
+            return jnp.where(jnp.isnan(v), -jnp.inf, v)
+
+        def local(theta: Theta, starts: jax.Array):
             z0 = jnp.where(width > 0, (starts - lower) / jnp.where(width > 0, width, 1.0), 0.0)
             state = optimizer.init(z0)
-            rho0 = exact(theta, starts)
+            v0 = exact(theta, starts)  # (S, 1 + n_c)
+            # every objective's best over the iterates of each start
+            best_chi0 = jnp.broadcast_to(starts[:, None, :], (*v0.shape, starts.shape[1]))
 
             def step(carry, _):
-                z, opt_state, best_chi, best_rho = carry
+                z, opt_state, best_chi, best_v = carry
                 chi = lower + z * width
-                g = smooth_grad(theta, chi) * width
+                g = smooth_grad(theta, chi, goal_j) * width
                 g = jnp.where(jnp.isfinite(g), g, 0.0)
                 updates, opt_state = optimizer.update(g, opt_state, z)
                 z = jnp.clip(optax.apply_updates(z, updates), 0.0, 1.0)
                 chi = lower + z * width
-                rho = exact(theta, chi)
-                better = rho < best_rho
-                best_chi = jnp.where(better[:, None], chi, best_chi)
-                best_rho = jnp.where(better, rho, best_rho)
-                return (z, opt_state, best_chi, best_rho), None
+                v = exact(theta, chi)
+                better = v < best_v  # a NaN iterate is never kept
+                best_chi = jnp.where(better[..., None], chi[:, None, :], best_chi)
+                best_v = jnp.where(better, v, best_v)
+                return (z, opt_state, best_chi, best_v), None
 
-            carry = (z0, state, starts, rho0)
-            (_, _, best_chi, best_rho), _ = jax.lax.scan(step, carry, None, length=iterations)
-            return best_chi, best_rho
-
-        def lowest_first(rho: jax.Array) -> jax.Array:
-            return jnp.argsort(jnp.where(jnp.isnan(rho), -jnp.inf, rho))
+            carry = (z0, state, best_chi0, v0)
+            (_, _, best_chi, best_v), _ = jax.lax.scan(step, carry, None, length=iterations)
+            return best_chi, best_v  # (S, 1 + n_c, d), (S, 1 + n_c)
 
         def search(theta: Theta, cands: jax.Array, nominal: jax.Array):
-            rho = exact(theta, cands)
-            order = lowest_first(rho)
-            # the worst `restarts` samples (repeats of the worst if the budget is smaller)
-            picks = order[jnp.minimum(jnp.arange(restarts), budget - 1)]
-            local_chi, local_rho = local(theta, cands[picks])
-            all_chi = jnp.concatenate([cands, local_chi])
-            all_rho = jnp.concatenate([rho, local_rho])
-            worst = lowest_first(all_rho)[0]
-            chi = all_chi[worst]
+            v = exact(theta, cands)  # (B, 1 + n_c)
+            order = jnp.argsort(nan_low(v), axis=0)  # lowest first (NaN first), per objective
+            rank = jnp.concatenate([
+                jnp.minimum(jnp.arange(restarts), budget - 1),
+                jnp.tile(jnp.minimum(jnp.arange(per_constraint), budget - 1), n_c),
+            ]).astype(int)
+            picks = order[rank, goal_j]
+            local_chi, local_v = local(theta, cands[picks])
+            # per objective: the lowest over the samples and every local search
+            all_v = jnp.concatenate([v, local_v], axis=0)  # (B + S, 1 + n_c)
+            all_chi = jnp.concatenate(
+                [jnp.broadcast_to(cands[:, None, :], (*v.shape, cands.shape[1])), local_chi],
+                axis=0,
+            )
+            worst = jnp.argmin(nan_low(all_v), axis=0)  # (1 + n_c,)
+            cols = jnp.arange(1 + n_c)
+            chis = all_chi[worst, cols]  # (1 + n_c, d)
+            values = all_v[worst, cols]
+            chi = chis[0]
+            if n_c:
+                traces = jax.vmap(problem.constraint_traces, in_axes=(None, 0))(theta, chis[1:])
+                own = traces[jnp.arange(n_c), jnp.arange(n_c)]  # (n_c, N)
+                steps = jnp.argmin(own, axis=-1)
+            else:
+                steps = jnp.zeros((0,), int)
+            nominal_v = problem.values_exact(theta, nominal)
             return (
                 chi,
-                all_rho[worst],
+                values[0],
                 problem.rho_smooth(theta, chi),
                 problem.formulas_exact(theta, chi),
-                problem.rho_exact(theta, nominal),
+                nominal_v[0],
                 problem.effort(theta, nominal),
+                values[1:],
+                chis[1:],
+                steps,
+                nominal_v[1:],
             )
 
         self._search = jax.jit(search)
@@ -129,15 +204,15 @@ class Falsifier:
     def __call__(
         self, theta: Theta, rng: np.random.Generator, extra: np.ndarray | None = None
     ) -> FalsifyResult:
-        """Search for the chi that minimises the exact robustness of ``theta``."""
+        """Search for the chi that minimises the exact robustness of ``theta`` (and, for each
+        hard constraint, the chi that minimises its margin)."""
         start = time.perf_counter()
         s = self.settings
         dtype = next(iter(theta.values())).dtype
         cands = jnp.asarray(self.candidates(rng, extra), dtype)
         nominal = jnp.asarray(self.problem.chi.nominal, dtype)
-        chi, rho, rho_smooth, formulas, rho_nominal, effort_nominal = self._search(
-            theta, cands, nominal
-        )
+        (chi, rho, rho_smooth, formulas, rho_nominal, effort_nominal, margins, chis, steps,
+         nominal_margins) = self._search(theta, cands, nominal)
         return FalsifyResult(
             chi=np.asarray(chi),
             rho=float(rho),
@@ -145,6 +220,11 @@ class Falsifier:
             formulas=np.asarray(formulas),
             rho_nominal=float(rho_nominal),
             effort_nominal=float(effort_nominal),
-            evaluated=int(s.budget + s.restarts * (s.iterations + 1)),
+            evaluated=int(s.budget + self._starts * (s.iterations + 1)),
             seconds=time.perf_counter() - start,
+            constraint_names=tuple(self.problem.constraint_names),
+            constraint_margins=np.asarray(margins, float),
+            constraint_chis=np.asarray(chis, float),
+            constraint_steps=np.asarray(steps, int),
+            constraints_nominal=np.asarray(nominal_margins, float),
         )

@@ -75,6 +75,17 @@ def check_encodable(mission: Mission) -> None:
     if model.linear is None:
         raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
                         f"'{model.id}' has none (use cg, dr or nominal for it)")
+    if mission.design.kind == "tracking" and mission.design.actuator_limits:
+        raise SpecError("the mixed-integer baseline cannot encode design.actuator_limits "
+                        "(saturation inside the loop is not linear); use cg, dr or nominal")
+    if mission.constraints:
+        raise SpecError("the mixed-integer baseline does not encode hard constraints "
+                        f"(constraints: {', '.join(mission.constraints)}); use cg, dr or "
+                        "nominal")
+    if mission.cost.quadratic:
+        raise SpecError("the mixed-integer baseline's objective is linear: it cannot use "
+                        "cost.state_weights, input_weights or terminal_weights; use cg, dr or "
+                        "nominal")
     space = design_space(mission)
     for key in space.init:
         if key == "K":

@@ -29,19 +29,33 @@ def example_loss(
     problem: Problem, objective: str, temperature: float
 ) -> Callable[[Theta, jax.Array, jax.Array], jax.Array]:
     """Loss of theta over a masked buffer of examples: the mean of J, or a soft worst case
-    (1/beta) log mean exp(beta J) that weighs the hardest examples most."""
+    (1/beta) log mean exp(beta J) that weighs the hardest examples most; plus, with hard
+    constraints, mu times the constraint violation summed over the examples (an exact penalty:
+    not averaged, so each violating example weighs mu whatever the number of examples)."""
     if objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
-    costs = jax.vmap(problem.cost, in_axes=(None, 0))
+    constrained = problem.has_constraints
+    if constrained:
+        terms = jax.vmap(problem.cost_and_violation, in_axes=(None, 0))
+    else:
+        costs = jax.vmap(problem.cost, in_axes=(None, 0))
+    mu = problem.constraint_weight
 
     def loss(theta: Theta, examples: jax.Array, mask: jax.Array) -> jax.Array:
-        J = costs(theta, examples)
+        if constrained:
+            J, V = terms(theta, examples)
+        else:
+            J = costs(theta, examples)
         weight = mask.astype(J.dtype)
         count = jnp.maximum(weight.sum(), 1.0)
         if objective == "mean":
-            return jnp.sum(jnp.where(mask, J, 0.0)) / count
-        scaled = jnp.where(mask, temperature * J, -jnp.inf)
-        return (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
+            value = jnp.sum(jnp.where(mask, J, 0.0)) / count
+        else:
+            scaled = jnp.where(mask, temperature * J, -jnp.inf)
+            value = (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
+        if constrained:
+            value = value + mu * jnp.sum(jnp.where(mask, V, 0.0))
+        return value
 
     return loss
 

@@ -32,10 +32,11 @@ from ..errors import SpecError
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
+from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
-from .problem import make_problem, sample_uniform
+from .problem import Problem, make_problem, sample_uniform
 
 METHODS = ("cg", "dr", "nominal", "mip")
 
@@ -123,6 +124,7 @@ class Round:
     worst_rho_smooth: float
     examples: int
     seconds: float
+    worst_margin: float = math.inf  # the lowest hard-constraint margin found (inf: none)
 
 
 @dataclass
@@ -146,6 +148,9 @@ class PlanResult:
     status: str  # "robust" (worst case found satisfies the spec) | "not-robust" | "failed"
     notes: list[str] = field(default_factory=list)
     mip: MipReport | None = None  # the mixed-integer solve, for method mip
+    #: The cost terms at the nominal chi: effort (N s), and the weighted effort, state, input,
+    #: terminal and total cost (see ``cost_terms``).
+    cost: dict[str, float] = field(default_factory=dict)
 
     @property
     def succeeded(self) -> bool:
@@ -172,13 +177,20 @@ def plan(
     if settings.method == "mip":
         return _plan_mip(mission, settings, seed, progress, mip_examples, mip_gain)
     start = time.perf_counter()
+    check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
     problem = make_problem(mission, settings.smoothing)
     space = problem.chi
     dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     theta = initial_theta(mission, dtype)
+    # Without exogenous parameters there is one chi (of size 0): plan it as the nominal
+    # method does, whatever the method asked for.
+    single = settings.method != "cg" or space.size == 0
 
-    if settings.method == "cg":
+    if space.size == 0:
+        first = space.nominal[None]
+        capacity, rounds = 1, 1
+    elif settings.method == "cg":
         first = sample_uniform(space, rng, settings.initial_examples)
         capacity = settings.initial_examples + settings.max_rounds
         rounds = settings.max_rounds
@@ -219,7 +231,7 @@ def plan(
         mask = jnp.asarray(np.arange(capacity) < count)
         examples = jnp.asarray(buffer, dtype)
         result = optimizer(theta, examples, mask)
-        if settings.method != "cg":
+        if single:
             # One round, optimised to convergence: warm-started passes until the loss stops
             # improving, at most max_rounds of them (the most any cg run spends).
             for _ in range(settings.max_rounds - 1):
@@ -235,27 +247,29 @@ def plan(
         extra = None if previous is None else previous[None]
         worst = falsifier(theta, rng, extra)
         entry = Round(r, objective, worst.chi, worst.rho, worst.rho_smooth, count,
-                      time.perf_counter() - round_start)
+                      time.perf_counter() - round_start, worst.worst_margin)
         history.append(entry)
         if progress is not None:
             progress(entry)
-        if worst.rho > 0 or settings.method != "cg":
+        if worst.robust or single:
             break
-        if previous is not None and np.linalg.norm(worst.chi - previous) <= settings.tolerance:
+        learn = worst.violating_chi()
+        if previous is not None and np.linalg.norm(learn - previous) <= settings.tolerance:
             notes.append(f"round {r}: the worst case repeated (within {settings.tolerance}) "
-                         "while still violating the spec; continuing")
-        previous = worst.chi
+                         "while still violating the spec or a constraint; continuing")
+        previous = learn
         if count < capacity:
-            buffer[count] = worst.chi
+            buffer[count] = learn
             counterexample[count] = True
             count += 1
     optimise_seconds = time.perf_counter() - optimise_start
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
-    if not theta_finite or math.isnan(worst.rho):
+    if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
         status = "failed"
         notes.append("the plan has non-finite values")
     else:
-        status = "robust" if worst.rho > 0 else "not-robust"
+        status = "robust" if worst.robust else "not-robust"
+    notes.extend(constraint_notes(worst, mission.dt))
     return PlanResult(
         mission=mission,
         settings=settings,
@@ -273,7 +287,38 @@ def plan(
         total_seconds=time.perf_counter() - start,
         status=status,
         notes=notes,
+        cost=cost_terms(problem, theta),
     )
+
+
+def constraint_notes(worst: FalsifyResult, dt: float) -> list[str]:
+    """One note per hard constraint the adversary found violated."""
+    return [
+        f"constraint '{name}' is violated by {-float(margin):.6g} at t = {int(step) * dt:g} s "
+        "on the adversary's worst chi for it"
+        for name, margin, step in zip(worst.constraint_names, worst.constraint_margins,
+                                      worst.constraint_steps)
+        if margin < 0
+    ]
+
+
+def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
+    """The cost terms of theta at the nominal chi: ``effort`` (dt sum ||u||_1) and the
+    weighted ``effort_cost``, ``state_cost``, ``input_cost``, ``terminal_cost`` and their
+    ``total`` (J without the robustness term)."""
+    dtype = next(iter(theta.values())).dtype
+    nominal = jnp.asarray(problem.chi.nominal, dtype)
+    effort_value = float(problem.effort(theta, nominal))
+    state, control, terminal = (float(v) for v in problem.quadratic(theta, nominal))
+    weighted = float(problem.mission.cost.effort_weight) * effort_value
+    return {
+        "effort": effort_value,
+        "effort_cost": weighted,
+        "state_cost": state,
+        "input_cost": control,
+        "terminal_cost": terminal,
+        "total": weighted + state + control + terminal,
+    }
 
 
 def _plan_mip(
@@ -333,6 +378,7 @@ def _plan_mip(
         status=status,
         notes=notes,
         mip=report,
+        cost=cost_terms(problem, theta),
     )
 
 

@@ -9,8 +9,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..mission.constraints import constraint_traces_fn, margins, quadratic_terms
 from ..mission.model import Mission
-from ..mission.simulate import effort, formula_fn, rollout_fn
+from ..mission.simulate import effort, formula_fn, rollout_fn, table_names
 from ..mission.spaces import (
     DesignSpace,
     ExogenousSpace,
@@ -21,12 +22,19 @@ from ..mission.spaces import (
 
 ThetaChiFn = Callable[[Theta, jax.Array], jax.Array]
 
+#: Default weight mu of the exact penalty on hard-constraint violation (see ``Problem``).
+CONSTRAINT_WEIGHT = 100.0
+
 
 @dataclass(frozen=True)
 class Problem:
     """theta and chi spaces plus exact and smooth robustness and the cost J(theta, chi).
 
-    J = -rho_k(theta, chi) + lambda * dt * sum ||u||_1 (the paper's cost, to minimise).
+    J = -rho_k(theta, chi) + lambda * dt * sum ||u||_1 (the paper's cost, to minimise) plus the
+    mission's quadratic cost terms. Hard constraints are kept apart: ``violation`` is
+    sum_c max(0, -m_c) of the smooth constraint margins m_c (each at most the exact margin,
+    so a zero violation means every constraint holds exactly); the planner adds
+    ``constraint_weight`` times it, summed over the examples, to its loss (an exact penalty).
     """
 
     mission: Mission
@@ -38,6 +46,20 @@ class Problem:
     effort: ThetaChiFn
     cost: ThetaChiFn
     formulas_exact: ThetaChiFn  # (n_formulas,) exact robustness of each named formula
+    quadratic: ThetaChiFn  # (3,) the quadratic cost terms: state, input, terminal
+    constraint_names: tuple[str, ...] = ()
+    constraints_exact: ThetaChiFn | None = None  # (n_c,) exact margin of each constraint
+    constraints_smooth: ThetaChiFn | None = None  # (n_c,) smooth (soft-min) margins
+    constraint_traces: ThetaChiFn | None = None  # (n_c, N) per-step margins (+inf off window)
+    values_exact: ThetaChiFn | None = None  # (1 + n_c,): rho, then the constraint margins
+    values_smooth: ThetaChiFn | None = None  # the same, smooth
+    violation: ThetaChiFn | None = None  # sum_c max(0, -smooth margin_c)
+    cost_and_violation: Callable[[Theta, jax.Array], tuple[jax.Array, jax.Array]] | None = None
+    constraint_weight: float = CONSTRAINT_WEIGHT
+
+    @property
+    def has_constraints(self) -> bool:
+        return bool(self.constraint_names)
 
     @property
     def chi_lower(self) -> jax.Array:
@@ -54,13 +76,18 @@ class Problem:
         )
 
 
-def make_problem(mission: Mission, smoothing: float) -> Problem:
-    """Compile the mission's rollout, robustness and cost once."""
+def make_problem(
+    mission: Mission, smoothing: float, *, constraint_weight: float = CONSTRAINT_WEIGHT
+) -> Problem:
+    """Compile the mission's rollout, robustness, constraints and cost once."""
     rollout = rollout_fn(mission)
     exact = formula_fn(mission)
     smooth = formula_fn(mission, smoothing=smoothing)
     named = [formula_fn(mission, f) for f in mission.formulas.values()]
     weight = float(mission.cost.effort_weight)
+    quadratic_on = mission.cost.quadratic
+    traces_of = constraint_traces_fn(mission, table_names(mission))
+    k = float(smoothing)
 
     def rho_exact(theta: Theta, chi: jax.Array) -> jax.Array:
         return exact(rollout(theta, chi).table)
@@ -71,9 +98,42 @@ def make_problem(mission: Mission, smoothing: float) -> Problem:
     def effort_of(theta: Theta, chi: jax.Array) -> jax.Array:
         return effort(mission, rollout(theta, chi))
 
-    def cost(theta: Theta, chi: jax.Array) -> jax.Array:
+    def quadratic(theta: Theta, chi: jax.Array) -> jax.Array:
         r = rollout(theta, chi)
-        return -smooth(r.table) + weight * effort(mission, r)
+        return quadratic_terms(mission, r.states, r.inputs)
+
+    def cost_of(r) -> jax.Array:
+        J = -smooth(r.table) + weight * effort(mission, r)
+        if quadratic_on:
+            J = J + jnp.sum(quadratic_terms(mission, r.states, r.inputs))
+        return J
+
+    def cost(theta: Theta, chi: jax.Array) -> jax.Array:
+        return cost_of(rollout(theta, chi))
+
+    def cost_and_violation(theta: Theta, chi: jax.Array) -> tuple[jax.Array, jax.Array]:
+        r = rollout(theta, chi)
+        return cost_of(r), jnp.sum(jax.nn.relu(-margins(traces_of(r.table), k)))
+
+    def constraint_traces(theta: Theta, chi: jax.Array) -> jax.Array:
+        return traces_of(rollout(theta, chi).table)
+
+    def constraints_exact(theta: Theta, chi: jax.Array) -> jax.Array:
+        return margins(constraint_traces(theta, chi))
+
+    def constraints_smooth(theta: Theta, chi: jax.Array) -> jax.Array:
+        return margins(constraint_traces(theta, chi), k)
+
+    def values_exact(theta: Theta, chi: jax.Array) -> jax.Array:
+        table = rollout(theta, chi).table
+        return jnp.concatenate([exact(table)[None], margins(traces_of(table))])
+
+    def values_smooth(theta: Theta, chi: jax.Array) -> jax.Array:
+        table = rollout(theta, chi).table
+        return jnp.concatenate([smooth(table)[None], margins(traces_of(table), k)])
+
+    def violation(theta: Theta, chi: jax.Array) -> jax.Array:
+        return jnp.sum(jax.nn.relu(-constraints_smooth(theta, chi)))
 
     def formulas_exact(theta: Theta, chi: jax.Array) -> jax.Array:
         table = rollout(theta, chi).table
@@ -91,6 +151,16 @@ def make_problem(mission: Mission, smoothing: float) -> Problem:
         effort=effort_of,
         cost=cost,
         formulas_exact=formulas_exact,
+        quadratic=quadratic,
+        constraint_names=tuple(mission.constraints),
+        constraints_exact=constraints_exact,
+        constraints_smooth=constraints_smooth,
+        constraint_traces=constraint_traces,
+        values_exact=values_exact,
+        values_smooth=values_smooth,
+        violation=violation,
+        cost_and_violation=cost_and_violation,
+        constraint_weight=float(constraint_weight),
     )
 
 
@@ -101,8 +171,8 @@ def sample_uniform(space: ExogenousSpace, rng: np.random.Generator, n: int) -> n
 
 def latin_hypercube(space: ExogenousSpace, rng: np.random.Generator, n: int) -> np.ndarray:
     """n space-filling chi: one sample in each of n strata along every dimension."""
-    if n <= 0:
-        return np.zeros((0, space.size))
+    if n <= 0 or space.size == 0:
+        return np.zeros((max(n, 0), space.size))
     strata = np.stack([rng.permutation(n) for _ in range(space.size)], axis=1)
     u = (strata + rng.uniform(size=(n, space.size))) / n
     return space.lower + u * (space.upper - space.lower)

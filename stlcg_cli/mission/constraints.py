@@ -1,0 +1,90 @@
+"""Hard constraints and quadratic costs of a mission, as functions of a rollout's signal table.
+
+A constraint ``lo <= expr <= hi`` over the window of steps ``first..last`` has, at step k, the
+margin ``min(expr_k - lo, hi - expr_k)`` (one side only when the other is open) and +inf
+outside its window; its margin is the minimum over the window (exact), or a soft minimum
+``-(1/k) log sum exp(-k m)`` (smooth: never above the exact one, at most ``log(n)/k`` below
+it for a window of n steps). A constraint holds when its margin is >= 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..stl.expressions import compile_expression
+from .model import Mission
+
+TableFn = Callable[[jax.Array], jax.Array]
+
+
+def constraint_names(mission: Mission) -> list[str]:
+    """The mission's constraint names, in file order."""
+    return list(mission.constraints)
+
+
+def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
+    """table (N, columns) -> (n_constraints, N) per-step margins, +inf outside each window.
+
+    ``names`` are the table's column names (``simulate.table_names``).
+    """
+    index = {name: i for i, name in enumerate(names)}
+    n = mission.steps + 1
+    exprs = [
+        compile_expression(c.expr, index, text=c.text, source=mission.source)
+        for c in mission.constraints.values()
+    ]
+    cons = list(mission.constraints.values())
+    steps = np.arange(n)
+    windows = np.stack([(steps >= c.first) & (steps <= c.last) for c in cons]) if cons else (
+        np.zeros((0, n), bool))
+
+    def traces(table: jax.Array) -> jax.Array:
+        if not cons:
+            return jnp.zeros((0, n), table.dtype)
+        rows = []
+        for c, f in zip(cons, exprs):
+            value = jnp.broadcast_to(f(table), (n,))
+            sides = []
+            if c.lo is not None:
+                sides.append(value - c.lo)
+            if c.hi is not None:
+                sides.append(c.hi - value)
+            rows.append(sides[0] if len(sides) == 1 else jnp.minimum(*sides))
+        margin = jnp.stack(rows)
+        return jnp.where(jnp.asarray(windows), margin, jnp.inf)
+
+    return traces
+
+
+def margins(traces: jax.Array, smoothing: float | None = None) -> jax.Array:
+    """(n_constraints,) margin of each constraint: the minimum over its window, exact or soft."""
+    if smoothing is None:
+        return jnp.min(traces, axis=-1)
+    k = float(smoothing)
+    finite = jnp.isfinite(traces)
+    scaled = jnp.where(finite, -k * traces, -jnp.inf)
+    return -jax.nn.logsumexp(scaled, axis=-1) / k
+
+
+def quadratic_terms(mission: Mission, states: jax.Array, inputs: jax.Array) -> jax.Array:
+    """(state, input, terminal) quadratic cost terms of one rollout (see ``model.Cost``)."""
+    cost = mission.cost
+    model = mission.model
+    dt = mission.dt
+    dtype = states.dtype
+    q = jnp.asarray([cost.state_weights.get(s, 0.0) for s in model.states], dtype)
+    p = jnp.asarray([cost.terminal_weights.get(s, 0.0) for s in model.states], dtype)
+    r = jnp.asarray([cost.state_targets.get(s, 0.0) for s in model.states], dtype)
+    s = jnp.asarray([cost.input_weights.get(u, 0.0) for u in model.inputs], dtype)
+    err = states - r
+    state = dt * jnp.sum(q * err[:-1] ** 2)
+    control = dt * jnp.sum(s * inputs[:-1] ** 2)
+    terminal = jnp.sum(p * err[-1] ** 2)
+    return jnp.stack([state, control, terminal])
+
+
+__all__ = ["constraint_names", "constraint_traces_fn", "margins", "quadratic_terms"]
