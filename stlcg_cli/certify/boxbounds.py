@@ -26,6 +26,7 @@ from ..mission.model import Mission
 from ..mission.spaces import Theta, exogenous_space
 from ..stl import ast
 from ..stl.printer import format_formula
+from . import inclusion as iv
 from .affine import AffineFitter, structurally_affine
 from .exprbounds import ExpressionBounder, to_pair
 from .inclusion import Pair
@@ -84,16 +85,59 @@ class BoxBounder:
 
     # ------------------------------------------------------------------ per box
 
-    def predicate_tables(
+    def expression_bounder(
         self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
-    ) -> Pair:
-        """(P_lo, P_hi), each (n_predicates, N): bounds on every predicate margin."""
+    ) -> ExpressionBounder:
+        """Bounds on the base columns over the box, ready to bound any expression."""
         if engine == AFFINE:
             leaves = dict(zip(self.base_names, data.forms(centre, radius)))
         else:
             lo, hi = self._rollout(data, centre - radius, centre + radius)
             leaves = {name: (lo[:, c], hi[:, c]) for c, name in enumerate(self.base_names)}
-        bounder = ExpressionBounder(leaves, self.mission.signals, self.n)
+        return ExpressionBounder(leaves, self.mission.signals, self.n)
+
+    def constraint_lowers(
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+    ) -> jax.Array:
+        """(n_constraints,) sound lower bounds on each hard constraint's margin over the box:
+        min over its window of min(expr_lo - lo, hi - expr_hi) (NaN read as -inf)."""
+        cons = list(self.mission.constraints.values())
+        if not cons:
+            return jnp.zeros((0,), centre.dtype)
+        bounder = self.expression_bounder(engine, data, centre, radius)
+        steps = np.arange(self.n)
+        out = []
+        for c in cons:
+            value = to_pair(bounder.form(c.expr), self.n)
+            sides = []
+            if c.lo is not None:
+                sides.append(iv.sub(value, (jnp.full(self.n, c.lo), jnp.full(self.n, c.lo)))[0])
+            if c.hi is not None:
+                sides.append(iv.sub((jnp.full(self.n, c.hi), jnp.full(self.n, c.hi)), value)[0])
+            margin = sides[0] if len(sides) == 1 else jnp.minimum(*sides)
+            margin = jnp.where(jnp.isnan(margin), -jnp.inf, margin)
+            window = jnp.asarray((steps >= c.first) & (steps <= c.last))
+            out.append(jnp.min(jnp.where(window, margin, jnp.inf)))
+        return jnp.stack(out)
+
+    def target_lower(
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array, target: jax.Array
+    ) -> jax.Array:
+        """A lower bound over the box of target 0 (the spec's robustness) or target j >= 1
+        (constraint j - 1's margin); ``target`` may be traced."""
+        if not self.mission.constraints:
+            return self.lower(engine, data, centre, radius)
+        values = jnp.concatenate([
+            self.lower(engine, data, centre, radius)[None],
+            self.constraint_lowers(engine, data, centre, radius),
+        ])
+        return values[target]
+
+    def predicate_tables(
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+    ) -> Pair:
+        """(P_lo, P_hi), each (n_predicates, N): bounds on every predicate margin."""
+        bounder = self.expression_bounder(engine, data, centre, radius)
         rows_lo, rows_hi = [], []
         for pred in self.predicates:
             left, right = bounder.form(pred.left), bounder.form(pred.right)
@@ -125,18 +169,21 @@ class BoxBounder:
         )
 
     def lower_and_split_scores(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array,
+        target: jax.Array | int = 0,
     ) -> Pair:
-        """The lower bound and, per dimension, |dL/d radius_j| * radius_j: how much shrinking
-        that side of the box would raise the bound, to first order.
+        """The lower bound of the target (see ``target_lower``) and, per dimension,
+        |dL/d radius_j| * radius_j: how much shrinking that side of the box would raise the
+        bound, to first order.
 
         The interval engine returns zero scores (the search then splits the widest side):
         differentiating an interval rollout costs far more to compile than it saves.
         """
         if engine != AFFINE:
-            return self.lower(engine, data, centre, radius), jnp.zeros_like(radius)
+            return self.target_lower(engine, data, centre, radius, target), jnp.zeros_like(
+                radius)
         value, grad = jax.value_and_grad(
-            lambda r: self.lower(engine, data, centre, r)
+            lambda r: self.target_lower(engine, data, centre, r, target)
         )(radius)
         score = jnp.where(jnp.isfinite(grad), jnp.abs(grad) * radius, 0.0)
         return value, score

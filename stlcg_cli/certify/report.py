@@ -9,7 +9,8 @@ from .search import CertifyResult
 
 
 def certify_document(result: CertifyResult) -> dict[str, Any]:
-    """Plain JSON data: verdict, bounds, budget used, the worst box and what limits it."""
+    """Plain JSON data: verdict, bounds, budget used, the worst box and what limits it, and
+    the bounds on each hard constraint's margin over the whole box."""
     names = result.names
     lim = result.limiting
     counterexample = result.counterexample
@@ -38,4 +39,17 @@ def certify_document(result: CertifyResult) -> dict[str, Any]:
             "side": lim.side,
         },
         "formulas_lower": {k: finite_or_none(v) for k, v in lim.formulas.items()},
+        "spec_verdict": result.spec_verdict or result.verdict,
+        "constraints": {
+            c.name: {
+                "verdict": c.verdict,
+                "lower": finite_or_none(c.lower),
+                "upper": finite_or_none(c.upper),
+                "upper_chi": {n: float(v) for n, v in zip(names, c.upper_chi)},
+                "boxes": c.boxes,
+                "seconds": c.seconds,
+                "stop": c.stop,
+            }
+            for c in result.constraints
+        },
     }

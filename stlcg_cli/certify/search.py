@@ -23,7 +23,7 @@ import itertools
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import jax
 import jax.numpy as jnp
@@ -44,11 +44,29 @@ BATCH = 64
 
 
 @dataclass(frozen=True)
+class ConstraintBound:
+    """The certificate of one hard constraint: bounds on the minimum of its margin over the
+    whole chi box. ``certified`` when lower >= 0 (the constraint holds for every chi),
+    ``violated`` when upper < 0 (it fails at ``upper_chi``)."""
+
+    name: str
+    verdict: str
+    lower: float
+    upper: float
+    upper_chi: np.ndarray
+    boxes: int
+    seconds: float
+    stop: str
+
+
+@dataclass(frozen=True)
 class CertifyResult:
     """The outcome of ``certify_plan``.
 
     ``lower`` is a sound lower bound on min over the chi box of the exact robustness,
-    ``upper`` the lowest exact robustness found (attained at ``upper_chi``).
+    ``upper`` the lowest exact robustness found (attained at ``upper_chi``). ``verdict`` is
+    the plan's: certified only if the spec and every hard constraint are; violated if either
+    is; ``spec_verdict`` is the spec's alone and ``constraints`` each constraint's.
     """
 
     verdict: str  # certified | violated | inconclusive
@@ -63,6 +81,8 @@ class CertifyResult:
     upper_chi: np.ndarray
     limiting: Limiting
     names: tuple[str, ...]  # chi component names
+    spec_verdict: str = ""
+    constraints: tuple[ConstraintBound, ...] = ()
 
     @property
     def gap(self) -> float:
@@ -70,16 +90,31 @@ class CertifyResult:
 
     @property
     def counterexample(self) -> np.ndarray | None:
-        """The chi with negative robustness, when the verdict is ``violated``."""
-        return self.upper_chi if self.verdict == VIOLATED else None
+        """A chi that breaks the plan, when the verdict is ``violated``: the spec's, else the
+        chi of a violated constraint."""
+        if self.verdict != VIOLATED:
+            return None
+        if self.spec_verdict in ("", VIOLATED):
+            return self.upper_chi
+        return next(c.upper_chi for c in self.constraints if c.verdict == VIOLATED)
 
 
-def _verdict(lower: float, upper: float) -> str | None:
-    if lower > 0:
+def _verdict(lower: float, upper: float, strict: bool = True) -> str | None:
+    """The spec (strict) holds when its robustness is > 0; a constraint when its margin >= 0."""
+    if lower > 0 or (not strict and lower >= 0):
         return CERTIFIED
     if upper < 0:
         return VIOLATED
     return None
+
+
+def combine_verdicts(verdicts: list[str]) -> str:
+    """certified if all are, violated if any is, else inconclusive."""
+    if any(v == VIOLATED for v in verdicts):
+        return VIOLATED
+    if all(v == CERTIFIED for v in verdicts):
+        return CERTIFIED
+    return INCONCLUSIVE
 
 
 def _split(lo: np.ndarray, hi: np.ndarray, dim: int) -> tuple[tuple, tuple]:
@@ -108,22 +143,24 @@ class _Program:
     def __init__(self, mission: Mission, smoothing: float) -> None:
         self.bounder = BoxBounder(mission)
         self.problem = make_problem(mission, smoothing)
-        self.exact = jax.jit(jax.vmap(self.problem.rho_exact, in_axes=(None, 0)))
+        self.exact = jax.jit(jax.vmap(self.problem.values_exact, in_axes=(None, 0)))
         self._batched: dict[str, Callable] = {}
         self._falsifier: Falsifier | None = None
 
     def batched(self, engine: str) -> Callable:
-        """(data, theta, lo (B, d), hi (B, d)) -> lower bounds, split scores, rho at centres."""
+        """(data, theta, lo (B, d), hi (B, d), target) -> lower bounds, split scores and the
+        exact value at the centres of target 0 (the spec) or j >= 1 (constraint j - 1)."""
         if engine not in self._batched:
             bounder, problem = self.bounder, self.problem
 
-            def one(data, theta: Theta, lo: jax.Array, hi: jax.Array):
+            def one(data, theta: Theta, lo: jax.Array, hi: jax.Array, target: jax.Array):
                 centre, radius = box_centre_radius(lo, hi)
-                value, score = bounder.lower_and_split_scores(engine, data, centre, radius)
-                rho_c = problem.rho_exact(theta, centre)
+                value, score = bounder.lower_and_split_scores(engine, data, centre, radius,
+                                                              target)
+                rho_c = problem.values_exact(theta, centre)[target]
                 return value, score, jnp.where(jnp.isnan(rho_c), -jnp.inf, rho_c)
 
-            self._batched[engine] = jax.jit(jax.vmap(one, in_axes=(None, None, 0, 0)))
+            self._batched[engine] = jax.jit(jax.vmap(one, in_axes=(None, None, 0, 0, None)))
         return self._batched[engine]
 
     def falsifier(self) -> Falsifier:
@@ -170,19 +207,23 @@ class Certifier:
         self.bounder = self.program.bounder
         self.problem = self.program.problem
         self.engine, self.data = self.bounder.prepare(self.theta, seed=seed)
+        self._found = None  # the falsifier's result, shared by every target
 
-    def evaluate(self, boxes: list[tuple[np.ndarray, np.ndarray]]):
-        """Lower bounds, split scores and exact robustness at the centres of up to BATCH boxes."""
+    def evaluate(self, boxes: list[tuple[np.ndarray, np.ndarray]], target: int = 0):
+        """Lower bounds, split scores and the target's exact value at the centres of up to
+        BATCH boxes."""
         count = len(boxes)
         los = np.stack([b[0] for b in boxes] + [boxes[0][0]] * (BATCH - count))
         his = np.stack([b[1] for b in boxes] + [boxes[0][1]] * (BATCH - count))
         value, score, rho_c = self.program.batched(self.engine)(
-            self.data, self.theta, jnp.asarray(los), jnp.asarray(his)
+            self.data, self.theta, jnp.asarray(los), jnp.asarray(his), jnp.asarray(target)
         )
         return np.asarray(value)[:count], np.asarray(score)[:count], np.asarray(rho_c)[:count]
 
-    def initial_upper(self, rng: np.random.Generator, falsify: bool) -> tuple[float, np.ndarray]:
-        """The lowest exact robustness at the nominal chi, the centre, corners, a uniform
+    def initial_upper(
+        self, rng: np.random.Generator, falsify: bool, target: int = 0
+    ) -> tuple[float, np.ndarray]:
+        """The target's lowest exact value at the nominal chi, the centre, corners, a uniform
         sample and (with ``falsify``) the falsifier's worst case."""
         space = self.problem.chi
         cands = np.concatenate([
@@ -191,15 +232,22 @@ class Certifier:
             corners(space, rng, 256),
             sample_uniform(space, rng, 256),
         ])
-        rho = np.asarray(self.program.exact(self.theta, jnp.asarray(cands)))
+        rho = np.asarray(self.program.exact(self.theta, jnp.asarray(cands)))[:, target]
         rho = np.where(np.isnan(rho), -np.inf, rho)
         best = int(np.argmin(rho))
         upper, chi = float(rho[best]), cands[best]
         if falsify and upper >= 0 and space.size:
-            found = self.program.falsifier()(self.theta, rng)
-            if math.isnan(found.rho) or found.rho < upper:
-                upper = -math.inf if math.isnan(found.rho) else float(found.rho)
-                chi = found.chi
+            if self._found is None:
+                self._found = self.program.falsifier()(self.theta, rng)
+            found = self._found
+            if target == 0:
+                value, found_chi = found.rho, found.chi
+            else:
+                value = float(found.constraint_margins[target - 1])
+                found_chi = found.constraint_chis[target - 1]
+            if math.isnan(value) or value < upper:
+                upper = -math.inf if math.isnan(value) else float(value)
+                chi = found_chi
         return upper, chi
 
     def run(
@@ -211,12 +259,17 @@ class Certifier:
         falsify: bool = True,
         progress: Callable[[int, float, float], None] | None = None,
         start: float | None = None,
+        target: int = 0,
     ) -> CertifyResult:
-        """Branch and bound from the whole box (see the module docstring)."""
+        """Branch and bound from the whole box (see the module docstring) on the target: 0
+        the spec's robustness, j >= 1 the margin of hard constraint j - 1 (certified when its
+        lower bound is >= 0, not > 0)."""
         start = time.perf_counter() if start is None else start
+        strict = target == 0
         space = self.problem.chi
         width = space.upper - space.lower
-        upper, upper_chi = self.initial_upper(np.random.default_rng(self.seed), falsify)
+        upper, upper_chi = self.initial_upper(np.random.default_rng(self.seed), falsify,
+                                              target)
         counter = itertools.count()
         heap: list[tuple[float, int, np.ndarray, np.ndarray, int]] = []
         pruned_floor = math.inf
@@ -240,13 +293,13 @@ class Certifier:
             return min(heap[0][0] if heap else math.inf, pruned_floor)
 
         root = (space.lower.copy(), space.upper.copy())
-        value, score, rho_c = self.evaluate([root])
+        value, score, rho_c = self.evaluate([root], target)
         note_centres(rho_c, (0.5 * (root[0] + root[1]))[None])
         boxes = 1
         push(*root, float(value[0]), score[0])
         while True:
             lower = global_lower()
-            stop = _verdict(lower, upper)
+            stop = _verdict(lower, upper, strict)
             if stop is not None and tolerance <= 0:
                 break
             if upper - lower <= tolerance:
@@ -274,7 +327,7 @@ class Certifier:
                 for value_p, _, lo, hi, dim in parents
                 for child in _split(lo, hi, dim)
             ]
-            value, score, rho_c = self.evaluate([c for c, _ in children])
+            value, score, rho_c = self.evaluate([c for c, _ in children], target)
             boxes += len(children)
             note_centres(rho_c, np.stack([0.5 * (c[0] + c[1]) for c, _ in children]))
             for i, ((lo, hi), value_p) in enumerate(children):
@@ -289,8 +342,9 @@ class Certifier:
             worst_lo, worst_hi = heap[0][2], heap[0][3]
         elif pruned_box is not None:
             worst_lo, worst_hi = pruned_box
+        verdict = _verdict(lower, upper, strict) or INCONCLUSIVE
         return CertifyResult(
-            verdict=_verdict(lower, upper) or INCONCLUSIVE,
+            verdict=verdict,
             lower=float(lower),
             upper=float(upper),
             boxes=boxes,
@@ -302,6 +356,31 @@ class Certifier:
             upper_chi=np.asarray(upper_chi),
             limiting=self.bounder.limiting(self.engine, self.data, worst_lo, worst_hi),
             names=tuple(space.names),
+            spec_verdict=verdict,
+        )
+
+    def run_all(self, **options) -> CertifyResult:
+        """The spec, then each hard constraint, each by its own branch and bound within the
+        same budget (``time_limit`` counts from ``start`` for all of them); the verdict is
+        certified only if all are."""
+        spec = self.run(**options)
+        names = list(self.mission.constraints)
+        if not names:
+            return spec
+        bounds = []
+        for j, name in enumerate(names, start=1):
+            begin = time.perf_counter()
+            r = self.run(**{**options, "target": j})
+            bounds.append(ConstraintBound(name, r.verdict, r.lower, r.upper, r.upper_chi,
+                                          r.boxes, time.perf_counter() - begin, r.stop))
+        start = options.get("start")
+        seconds = time.perf_counter() - start if start is not None else spec.seconds + sum(
+            b.seconds for b in bounds)
+        return replace(
+            spec,
+            verdict=combine_verdicts([spec.verdict, *(b.verdict for b in bounds)]),
+            constraints=tuple(bounds),
+            seconds=seconds,
         )
 
 
@@ -317,7 +396,8 @@ def certify_plan(
     falsify: bool = True,
     progress: Callable[[int, float, float], None] | None = None,
 ) -> CertifyResult:
-    """Bound min over the chi box of the plan's exact robustness from both sides.
+    """Bound min over the chi box of the plan's exact robustness from both sides, and the
+    margin of every hard constraint (see ``Certifier.run_all``).
 
     ``time_limit`` counts from this call (compilation included); ``falsify`` runs the
     falsifier (default settings) for a good U from the start; ``smoothing`` is the k its
@@ -325,5 +405,5 @@ def certify_plan(
     """
     start = time.perf_counter()
     certifier = Certifier(mission, theta, seed=seed, smoothing=smoothing)
-    return certifier.run(max_boxes=max_boxes, tolerance=tolerance, time_limit=time_limit,
-                         falsify=falsify, progress=progress, start=start)
+    return certifier.run_all(max_boxes=max_boxes, tolerance=tolerance, time_limit=time_limit,
+                             falsify=falsify, progress=progress, start=start)

@@ -50,7 +50,9 @@ def summary_lines(doc: dict) -> list[str]:
         return "n/a" if x is None else f"{x:.6g}"
 
     verdict = doc["verdict"]
-    head = {"certified": "CERTIFIED: the spec holds for every chi in the box",
+    constrained = bool(doc.get("constraints"))
+    holds = "the spec and every constraint hold" if constrained else "the spec holds"
+    head = {"certified": f"CERTIFIED: {holds} for every chi in the box",
             "violated": "VIOLATED: a counterexample exists",
             "inconclusive": "INCONCLUSIVE: the budget ran out before a proof"}[verdict]
     lines = [
@@ -66,6 +68,9 @@ def summary_lines(doc: dict) -> list[str]:
         lines.append(f"  limited by '{lim['predicate']}'{where} at t = {lim['time']:g} s")
     for name, value in doc["formulas_lower"].items():
         lines.append(f"  {num(value):>12}  {name} (lower bound on the worst box)")
+    for name, c in doc.get("constraints", {}).items():
+        lines.append(f"  constraint {name}: {c['verdict']}, margin lower bound {num(c['lower'])}"
+                     f", upper bound {num(c['upper'])} ({c['boxes']} boxes)")
     if doc["counterexample"] is not None:
         shown = list(doc["counterexample"].items())
         lines.append("  counterexample " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
@@ -92,7 +97,8 @@ def certify(
 ) -> None:
     """Prove the plan robust over the whole chi box, or refute it.
 
-    Exit 0 certified (lower bound > 0), 1 violated (a counterexample), 4 inconclusive.
+    Exit 0 certified (spec lower bound > 0 and every constraint margin's >= 0), 1 violated (a
+    counterexample), 4 inconclusive.
     """
     check_budget(max_boxes, tolerance, time_limit)
     from .jaxsetup import init_jax

@@ -23,7 +23,8 @@ def falsify(
                       "(JSON).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
 ) -> None:
-    """Find the chi that minimises the plan's exact robustness. Exit 1 if it is <= 0."""
+    """Find the chi that minimises the plan's exact robustness, and for each hard constraint
+    the chi that minimises its margin. Exit 1 if the robustness is <= 0 or a margin < 0."""
     from ..errors import SpecError
 
     for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
@@ -35,7 +36,7 @@ def falsify(
     import numpy as np
 
     from ..planning.falsify import Falsifier, FalsifySettings
-    from ..planning.planfile import load_plan
+    from ..planning.planfile import constraints_document, load_plan
     from ..planning.problem import make_problem
     from .verify_cmd import theta_arrays
 
@@ -51,8 +52,11 @@ def falsify(
         "worst_chi": dict(zip(problem.chi.names, result.chi.tolist())),
         "rho_exact": result.rho,
         "rho_smooth": result.rho_smooth,
-        "satisfied": result.rho > 0,
+        "satisfied": result.robust,  # the spec and every hard constraint
+        "spec_satisfied": result.rho > 0,
         "formulas": dict(zip(loaded.mission.formulas, result.formulas.tolist())),
+        "constraints": constraints_document(loaded.mission, result),
+        "constraints_satisfied": result.constraints_hold,
         "evaluated": result.evaluated,
         "seconds": result.seconds,
         "settings": {"budget": budget, "restarts": restarts, "iterations": iterations,
@@ -65,12 +69,16 @@ def falsify(
     if as_json:
         print(dumps(report), end="")
     else:
-        verdict = "no counterexample found" if result.rho > 0 else "COUNTEREXAMPLE found"
+        from .plan_cmd import constraint_lines
+
+        verdict = "no counterexample found" if result.robust else "COUNTEREXAMPLE found"
         print(f"{verdict}: worst exact robustness {result.rho:.6g} "
               f"({result.evaluated} chi evaluated in {result.seconds:.1f} s)")
         for name, value in report["formulas"].items():
             print(f"  {value:>12.6g}  {name}")
+        for line in constraint_lines(report["constraints"]):
+            print(line)
         shown = list(report["worst_chi"].items())
         print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
               + (" ..." if len(shown) > 12 else ""))
-    raise typer.Exit(OK if result.rho > 0 else VIOLATED)
+    raise typer.Exit(OK if result.robust else VIOLATED)

@@ -95,7 +95,7 @@ def plan(
         from ..io import dumps
 
         summary = {k: doc[k] for k in ("method", "seed", "status", "worst_case", "nominal",
-                                       "timings")}
+                                       "constraints", "cost", "timings")}
         if "mip" in doc:
             summary["mip"] = doc["mip"]
         summary["plan_file"] = str(target)
@@ -106,6 +106,8 @@ def plan(
         w = result.worst
         print(f"{result.status}: worst exact robustness {w.rho:.6g} found by the adversary "
               f"({w.evaluated} chi evaluated); nominal {result.rho_nominal:.6g}")
+        for line in constraint_lines(doc["constraints"]):
+            print(line)
         print(f"  method {settings.method}, seed {seed}, {len(result.history)} rounds, "
               f"{len(result.examples)} examples "
               f"({int(result.counterexample.sum())} counterexamples)")
@@ -124,6 +126,20 @@ def plan(
     if result.status == "failed":
         raise typer.Exit(FAILURE)
     raise typer.Exit(OK if result.succeeded else VIOLATED)
+
+
+def constraint_lines(constraints: dict) -> list[str]:
+    """One line per hard constraint: its worst margin, where, and whether it held."""
+    lines = []
+    for name, c in constraints.items():
+        margin = c["worst_margin"]
+        shown = "n/a" if margin is None else f"{margin:.6g}"
+        verdict = "holds" if c["satisfied"] else "VIOLATED"
+        chi = ", ".join(f"{k}={v:.6g}" for k, v in list(c["chi"].items())[:6])
+        at = f" at {chi}" if chi else ""
+        lines.append(f"  constraint {name} ({c['expr']}): worst margin {shown} ({verdict}), "
+                     f"t = {c['time']:g} s{at}")
+    return lines
 
 
 def _mip_inputs(mission, method: str, gain_from: Path | None, chi_file: Path | None):

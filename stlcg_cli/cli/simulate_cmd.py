@@ -63,7 +63,7 @@ def simulate(
 ) -> None:
     """Simulate a mission's initial design or a plan; report the exact robustness.
 
-    Exit 0 if every simulated chi satisfies the spec, 1 otherwise.
+    Exit 0 if every simulated chi satisfies the spec and every hard constraint, 1 otherwise.
     """
     from ..mission.loader import load_mission
     from ..mission.spaces import chi_from_values, exogenous_space
@@ -107,7 +107,8 @@ def simulate(
         else:
             write_atomic(output, dumps({"mission": mission.name, "source": mission.source,
                                         "dt": mission.dt, "runs": runs}))
-    summary = [{**{k: r[k] for k in ("robustness", "formulas", "satisfied", "effort")},
+    summary = [{**{k: r[k] for k in ("robustness", "formulas", "constraints", "satisfied",
+                                      "effort")},
                 "chi": _compact(r["chi"])} for r in runs]
     if as_json:
         from ..io import dumps
@@ -120,6 +121,9 @@ def simulate(
                   f"effort {r['effort']:.6g}")
             for name, value in r["formulas"].items():
                 print(f"  {_show(value):>12}  {name}")
+            for name, value in r["constraints"].items():
+                held = "holds" if value is None or value >= 0 else "VIOLATED"
+                print(f"  {_show(value):>12}  constraint {name} ({held})")
     raise typer.Exit(OK if all(r["satisfied"] for r in runs) else VIOLATED)
 
 
@@ -151,10 +155,13 @@ def _runs(mission, space, chis, result, names) -> list[dict]:
                 values[c] = block[:, j].tolist()
         table = result["table"][b]
         rho = float(result["robustness"][b])
+        cons = result["constraints"][b]
         runs.append({
             "chi": values,
             "robustness": rho if math.isfinite(rho) else None,
-            "satisfied": bool(rho > 0),
+            "satisfied": bool(rho > 0) and bool((cons >= 0).all()),
+            "constraints": {n: float(v) if math.isfinite(v) else None
+                            for n, v in zip(mission.constraints, cons)},
             "formulas": {n: float(v) if math.isfinite(v) else None
                          for n, v in zip(mission.formulas, result["formulas"][b])},
             "effort": float(result["effort"][b]),

@@ -74,7 +74,10 @@ def verify(
     exact = jax.jit(jax.vmap(problem.rho_exact, in_axes=(None, 0)))
     smooth = jax.jit(jax.vmap(problem.rho_smooth, in_axes=(None, 0)))
     named = jax.jit(jax.vmap(problem.formulas_exact, in_axes=(None, 0)))
+    margins = jax.jit(jax.vmap(problem.constraints_exact, in_axes=(None, 0)))
+    cnames = list(problem.constraint_names)
     fixed = jnp.asarray(np.stack([c for _, c in checks]))
+    fixed_margins = np.asarray(margins(theta, fixed)).reshape(len(checks), len(cnames))
     fixed_rho = np.asarray(exact(theta, fixed))
     fixed_smooth = np.asarray(smooth(theta, fixed))
     fixed_named = np.asarray(named(theta, fixed))
@@ -84,10 +87,11 @@ def verify(
             "rho_exact": float(fixed_rho[i]),
             "rho_smooth": float(fixed_smooth[i]),
             "smooth_minus_exact": float(fixed_smooth[i] - fixed_rho[i]),
-            "satisfied": bool(fixed_rho[i] > 0),
+            "satisfied": bool(fixed_rho[i] > 0 and np.all(fixed_margins[i] >= 0)),
             "formulas": dict(zip(mission.formulas, fixed_named[i].tolist())),
+            "constraints": dict(zip(cnames, fixed_margins[i].tolist())),
         }
-    ok = bool(np.all(fixed_rho > 0))
+    ok = bool(np.all(fixed_rho > 0)) and bool(np.all(fixed_margins >= 0))
     if samples:
         rho = np.asarray(exact(theta, jnp.asarray(random_chis)))
         worst = int(np.argmin(rho))
@@ -111,6 +115,23 @@ def verify(
                                  "the worst sample",
         }
         ok = ok and bool(np.all(rho > 0))
+        if cnames:
+            sample_margins = np.asarray(margins(theta, jnp.asarray(random_chis)))
+            traces = jax.jit(problem.constraint_traces)
+            per: dict = {}
+            for j, cname in enumerate(cnames):
+                w = int(np.argmin(sample_margins[:, j]))
+                step = int(np.argmin(np.asarray(traces(theta, jnp.asarray(random_chis[w])))[j]))
+                per[cname] = {
+                    "min": float(sample_margins[w, j]),
+                    "fraction_satisfied": float(np.mean(sample_margins[:, j] >= 0)),
+                    "worst_index": w,
+                    "worst_chi": dict(zip(space.names, random_chis[w].tolist())),
+                    "time": step * mission.dt,
+                    "step": step,
+                }
+            report["samples"]["constraints"] = per
+            ok = ok and bool(np.all(sample_margins >= 0))
     report["satisfied"] = ok
     code = OK if ok else VIOLATED
     if certify:
@@ -134,11 +155,18 @@ def verify(
                   f"{point['rho_smooth']:.6g}")
             for name, value in point["formulas"].items():
                 print(f"  {value:>12.6g}  {name}")
+            for name, value in point["constraints"].items():
+                held = "holds" if value >= 0 else "VIOLATED"
+                print(f"  {value:>12.6g}  constraint {name} ({held})")
         if samples:
             s = report["samples"]
             print(f"{s['count']} random chi: min {s['min']:.6g}, mean {s['mean']:.6g}, "
                   f"{100 * s['fraction_satisfied']:.1f}% satisfied; worst is sample "
                   f"{s['worst_index']}, closest to failing at t = {s['closest_time']:g} s")
+            for name, c in s.get("constraints", {}).items():
+                print(f"  constraint {name}: min margin {c['min']:.6g}, "
+                      f"{100 * c['fraction_satisfied']:.1f}% hold; worst is sample "
+                      f"{c['worst_index']} at t = {c['time']:g} s")
         if certify:
             from .certify_cmd import summary_lines
 

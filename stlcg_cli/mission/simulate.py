@@ -206,19 +206,23 @@ def simulate(
 
     Returns NumPy arrays: ``states`` (B, T+1, n), ``inputs`` (B, T+1, m), ``table``
     (B, T+1, columns), ``robustness`` (B,) of the spec and ``formulas`` (B, n_formulas) of each
-    named formula, all exact, plus ``effort`` (B,).
+    named formula, all exact, plus ``effort`` (B,) and ``constraints`` (B, n_constraints), the
+    exact margin of each hard constraint.
     """
+    from .constraints import constraint_traces_fn, margins
+
     rollout = rollout_fn(mission)
     spec = formula_fn(mission)
     named = [formula_fn(mission, f) for f in mission.formulas.values()]
+    traces = constraint_traces_fn(mission, table_names(mission))
 
     def one(chi: jax.Array):
         r = rollout(theta, chi)
         rhos = jnp.stack([f(r.table) for f in named]) if named else jnp.zeros((0,), chi.dtype)
-        return r, spec(r.table), rhos, effort(mission, r)
+        return r, spec(r.table), rhos, effort(mission, r), margins(traces(r.table))
 
     dtype = next(iter(theta.values())).dtype
-    r, rho, rhos, eff = jax.jit(jax.vmap(one))(jnp.asarray(chis, dtype))
+    r, rho, rhos, eff, cons = jax.jit(jax.vmap(one))(jnp.asarray(chis, dtype))
     return {
         "states": np.asarray(r.states),
         "inputs": np.asarray(r.inputs),
@@ -226,6 +230,7 @@ def simulate(
         "robustness": np.asarray(rho),
         "formulas": np.asarray(rhos),
         "effort": np.asarray(eff),
+        "constraints": np.asarray(cons),
     }
 
 

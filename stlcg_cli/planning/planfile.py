@@ -22,6 +22,7 @@ from ..io import dumps, finite_or_none, read_text_file
 from ..mission.loader import parse_mission
 from ..mission.model import Mission
 from ..mission.spaces import design_space, exogenous_space
+from .falsify import FalsifyResult
 from .planner import PlanResult, settings_dict
 
 SCHEMA_VERSION = 1
@@ -68,6 +69,7 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
                 "worst_chi": h.worst_chi.tolist(),
                 "worst_rho_exact": finite_or_none(h.worst_rho),
                 "worst_rho_smooth": finite_or_none(h.worst_rho_smooth),
+                "worst_margin": finite_or_none(h.worst_margin),
                 "seconds": h.seconds,
             }
             for h in result.history
@@ -86,6 +88,8 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
             "rho_exact": finite_or_none(result.rho_nominal),
             "effort": result.effort_nominal,
         },
+        "constraints": constraints_document(mission, worst),
+        "cost": {k: finite_or_none(v) for k, v in result.cost.items()},
         "timings": {
             "compile_s": result.compile_seconds,
             "optimise_s": result.optimise_seconds,
@@ -96,6 +100,28 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
     if result.mip is not None:
         doc["mip"] = result.mip.as_dict()
     return doc
+
+
+def constraints_document(mission: Mission, worst: FalsifyResult) -> dict[str, Any]:
+    """Per hard constraint: its definition, the worst margin the adversary found, where (chi,
+    time, step), whether it held, and its margin at the nominal chi."""
+    names = exogenous_space(mission).names
+    out: dict[str, Any] = {}
+    for i, (name, c) in enumerate(mission.constraints.items()):
+        margin = float(worst.constraint_margins[i])
+        step = int(worst.constraint_steps[i])
+        out[name] = {
+            "expr": c.text,
+            "bounds": [c.lo, c.hi],
+            "window": None if c.window is None else [finite_or_none(v) for v in c.window],
+            "worst_margin": finite_or_none(margin),
+            "satisfied": bool(margin >= 0),
+            "chi": _chi_dict(names, worst.constraint_chis[i]),
+            "time": step * mission.dt,
+            "step": step,
+            "nominal_margin": finite_or_none(float(worst.constraints_nominal[i])),
+        }
+    return out
 
 
 def write_plan(result: PlanResult, path: str | Path) -> None:
