@@ -27,7 +27,7 @@ COLUMNS = [
     "mission", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
     "examples", "rounds", "effort", "compile_s", "optimise_s", "wall_s", "status",
     "mip_status", "mip_gap", "mip_claimed_rho", "mip_rho", "mip_binary", "mip_time_limit",
-    "certified", "certify_lower", "certify_upper", "certify_s",
+    "certified", "certify_lower", "certify_upper", "certify_s", "judge_margin",
 ]
 
 #: The judge's seed for a trial is JUDGE_SEED_OFFSET + the trial's seed: never the planner's.
@@ -82,6 +82,7 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     from ..planning.falsify import Falsifier, FalsifySettings
     from ..planning.planfile import write_plan
     from ..planning.planner import plan, settings_for
+    from ..io import finite_or_none
     from ..planning.problem import make_problem
 
     mission = load_mission(trial.mission)
@@ -100,8 +101,9 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
         "mission": mission.name,
         "method": trial.method,
         "seed": trial.seed,
-        "success": bool(verdict.rho > 0),
+        "success": verdict.robust,  # the spec and every hard constraint
         "judge_rho": verdict.rho,
+        "judge_margin": finite_or_none(verdict.worst_margin),  # None: no constraints
         "internal_rho": result.worst.rho,
         "smooth_rho": verdict.rho_smooth,
         "examples": len(result.examples),

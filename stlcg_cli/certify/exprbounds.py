@@ -216,7 +216,7 @@ def _affine_scale(a: Affine, c: float) -> Affine:
 
 
 def _vertices(d: int) -> np.ndarray:
-    return np.array(list(itertools.product((-1.0, 1.0), repeat=d))).reshape(-1, d)
+    return np.array(list(itertools.product((-1.0, 1.0), repeat=d)), float).reshape(2 ** d, d)
 
 
 def _norm_upper(A: jax.Array, G: jax.Array) -> jax.Array:

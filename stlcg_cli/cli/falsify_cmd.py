@@ -79,6 +79,9 @@ def falsify(
         for line in constraint_lines(report["constraints"]):
             print(line)
         shown = list(report["worst_chi"].items())
-        print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
-              + (" ..." if len(shown) > 12 else ""))
+        if shown:
+            print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
+                  + (" ..." if len(shown) > 12 else ""))
+        else:
+            print("  (the mission has no exogenous parameters: one chi, evaluated once)")
     raise typer.Exit(OK if result.robust else VIOLATED)

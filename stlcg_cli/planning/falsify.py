@@ -9,7 +9,7 @@ shapes, so repeated calls (one per planner round) never recompile.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import jax
 import jax.numpy as jnp
@@ -88,6 +88,10 @@ class Falsifier:
     """The compiled adversary for one problem and settings: one jitted search per call."""
 
     def __init__(self, problem: Problem, settings: FalsifySettings = FalsifySettings()) -> None:
+        if problem.chi.size == 0:
+            # nothing to search: one chi (of size 0), evaluated once
+            settings = replace(settings, budget=1, restarts=1, iterations=1,
+                               constraint_restarts=1)
         self.problem = problem
         self.settings = settings
         lower, upper = problem.chi_lower, problem.chi_upper
@@ -220,7 +224,8 @@ class Falsifier:
             formulas=np.asarray(formulas),
             rho_nominal=float(rho_nominal),
             effort_nominal=float(effort_nominal),
-            evaluated=int(s.budget + self._starts * (s.iterations + 1)),
+            evaluated=1 if self.problem.chi.size == 0 else int(
+                s.budget + self._starts * (s.iterations + 1)),
             seconds=time.perf_counter() - start,
             constraint_names=tuple(self.problem.constraint_names),
             constraint_margins=np.asarray(margins, float),
