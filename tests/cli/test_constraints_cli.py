@@ -154,3 +154,11 @@ def test_the_mip_baseline_refuses_constraints(workdir, mission):
     result = run("plan", mission, "--method", "mip", "-o", workdir / "mip.json", "--quiet")
     assert result.exit_code == 2
     assert "does not encode hard constraints" in result.output
+
+
+def test_bench_runs_a_mission_without_uncertainty(mission):
+    from stlcg_cli.bench.trials import Trial, run_trial
+
+    row = run_trial(Trial(str(mission), "cg", 0, certify=30.0))
+    assert row["success"] is True and row["examples"] == 1 and row["rounds"] == 1
+    assert row["judge_margin"] >= 0 and row["certified"] == "certified"
