@@ -78,11 +78,11 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     init_jax(x64=True)
     import numpy as np
 
+    from ..io import finite_or_none
     from ..mission.loader import load_mission
     from ..planning.falsify import Falsifier, FalsifySettings
     from ..planning.planfile import write_plan
     from ..planning.planner import plan, settings_for
-    from ..io import finite_or_none
     from ..planning.problem import make_problem
 
     mission = load_mission(trial.mission)

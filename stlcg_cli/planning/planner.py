@@ -36,7 +36,7 @@ from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
-from .problem import Problem, make_problem, sample_uniform
+from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
 
 METHODS = ("cg", "dr", "nominal", "mip")
 
@@ -60,6 +60,8 @@ class PlannerSettings:
     adversary_iterations: int = 100
     mip_time_limit: float = 60.0
     mip_facets: int = 16
+    #: mu of the exact penalty on hard-constraint violation (see ``problem.Problem``).
+    constraint_weight: float = CONSTRAINT_WEIGHT
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(
@@ -110,6 +112,9 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
         raise SpecError(f"mip_facets must be at least 4, got {settings.mip_facets}")
     if not settings.smoothing > 0:
         raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
+    if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
+        raise SpecError(f"constraint_weight must be a positive number, got "
+                        f"{settings.constraint_weight}")
     return settings
 
 
@@ -179,7 +184,8 @@ def plan(
     start = time.perf_counter()
     check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
-    problem = make_problem(mission, settings.smoothing)
+    problem = make_problem(mission, settings.smoothing,
+                           constraint_weight=settings.constraint_weight)
     space = problem.chi
     dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     theta = initial_theta(mission, dtype)
