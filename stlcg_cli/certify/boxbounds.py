@@ -15,7 +15,7 @@ one compiled program serves every plan of the mission.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import jax
@@ -23,6 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..mission.model import Mission
+from ..mission.simulate import actuator_bounds
 from ..mission.spaces import Theta, exogenous_space
 from ..stl import ast
 from ..stl.printer import format_formula
@@ -62,6 +63,14 @@ class BoxBounder:
             [mission.spec, *mission.formulas.values()]
         )
         self._fitter = AffineFitter(mission) if structurally_affine(mission) else None
+        # A saturated loop is affine wherever no input saturates: fit the loop without its
+        # limits, and use it only if its inputs provably stay inside them over the whole box.
+        self._limits = actuator_bounds(mission)
+        unsaturated = None
+        if self._limits is not None:
+            unsaturated = replace(mission, design=replace(mission.design, actuator_limits={}))
+        self._free_fitter = (AffineFitter(unsaturated) if unsaturated is not None
+                             and structurally_affine(unsaturated) else None)
         self._rollout = None
         source = mission.source
         self.spec_bounds = formula_bounds(
@@ -79,9 +88,28 @@ class BoxBounder:
             loop = self._fitter(theta, seed=seed)
             if loop is not None:
                 return AFFINE, loop
+        if self._free_fitter is not None:
+            loop = self._free_fitter(theta, seed=seed)
+            if loop is not None and self._never_saturates(loop):
+                return AFFINE, loop
         if self._rollout is None:
             self._rollout = interval_rollout_fn(self.mission)
         return INTERVAL, theta
+
+    def _never_saturates(self, loop: Any) -> bool:
+        """Whether the unsaturated loop's inputs lie inside the actuator limits at every step
+        for every chi in the whole box (then the saturated loop is this affine one)."""
+        space = self.space
+        centre = jnp.asarray(0.5 * (space.lower + space.upper))
+        radius = jnp.asarray(0.5 * (space.upper - space.lower)) * (1.0 + 1e-12)
+        forms = loop.forms(centre, radius)
+        n_state = len(self.mission.model.states)
+        lo, hi = self._limits
+        for j in range(len(self.mission.model.inputs)):
+            u_lo, u_hi = to_pair(forms[n_state + j], self.n)
+            if not (bool(jnp.all(u_lo >= lo[j])) and bool(jnp.all(u_hi <= hi[j]))):
+                return False
+        return True
 
     # ------------------------------------------------------------------ per box
 

@@ -206,3 +206,20 @@ def test_saturated_loops_are_certified_by_the_interval_engine_soundly():
     (lane,) = result.constraints
     assert lane.lower <= sim["constraints"][:, 0].min() + 1e-12
     assert lane.upper >= lane.lower
+
+
+def test_limits_that_never_bind_keep_the_affine_engine():
+    from stlcg_cli.certify.boxbounds import BoxBounder
+
+    wide = SATURATED.replace("{ux: [-0.5, 0.5], uy: [null, 0.2]}",
+                             "{ux: [-50, 50], uy: [null, 50]}")
+    m = parse_mission(wide, "s.yaml")
+    theta = initial_theta(m, jnp.float64)
+    engine, _ = BoxBounder(m).prepare(theta)
+    assert engine == "affine"
+    # limits that bind over part of the box fall back to the interval engine
+    m = parse_mission(wide.replace("uy: [null, 50]", "uy: [null, 1.2]"), "s.yaml")
+    uy = simulate(m, theta, np.array([[-0.1, -0.1], [0.1, 0.1]]))["inputs"][:, :, 1]
+    assert uy.max() >= 1.2 - 1e-12  # it does bind somewhere
+    engine, _ = BoxBounder(m).prepare(theta)
+    assert engine == "interval"
