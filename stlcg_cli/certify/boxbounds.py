@@ -38,6 +38,18 @@ AFFINE = "affine"
 INTERVAL = "interval"
 
 
+def margin_bounds(bounder: ExpressionBounder, pred: ast.Predicate) -> Pair:
+    """(lo, hi) traces bounding a predicate's margin: e1 - e2 (>), e2 - e1 (<), -|e1 - e2| (==)."""
+    left, right = bounder.form(pred.left), bounder.form(pred.right)
+    if pred.rel in (">", ">=", "=="):
+        margin = bounder.binary("-", left, right)
+    else:
+        margin = bounder.binary("-", right, left)
+    if pred.rel == "==":
+        return iv.neg(iv.absolute(to_pair(margin, bounder.n)))
+    return to_pair(margin, bounder.n)
+
+
 @dataclass(frozen=True)
 class Limiting:
     """Where the lower bound of a box comes from: the active predicate and time step."""
@@ -168,12 +180,7 @@ class BoxBounder:
         bounder = self.expression_bounder(engine, data, centre, radius)
         rows_lo, rows_hi = [], []
         for pred in self.predicates:
-            left, right = bounder.form(pred.left), bounder.form(pred.right)
-            greater = pred.rel in (">", ">=")
-            margin = bounder.binary("-", left, right) if greater else bounder.binary(
-                "-", right, left
-            )
-            lo, hi = to_pair(margin, self.n)
+            lo, hi = margin_bounds(bounder, pred)
             rows_lo.append(lo)
             rows_hi.append(hi)
         if not rows_lo:
