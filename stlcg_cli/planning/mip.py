@@ -26,8 +26,9 @@ from ..errors import SpecError
 from ..mission.model import Mission
 from ..mission.simulate import reference_lookup, rollout_fn
 from ..mission.spaces import Theta, design_space, exogenous_space, split_chi
+from ..stl import ast
 from .milp import LinExpr, Milp, MilpSolution
-from .mip_encode import Bounded, StlEncoder, Value, value_at
+from .mip_encode import Bounded, NotEncodableError, StlEncoder, Value, value_at
 
 
 @dataclass(frozen=True)
@@ -69,8 +70,12 @@ class MipPlan:
     report: MipReport
 
 
-def check_encodable(mission: Mission) -> None:
-    """Refuse, before any work, a mission the MILP cannot represent (SpecError: exit 2)."""
+def check_encodable(mission: Mission, *, ignore_quadratic: bool = False) -> None:
+    """Refuse, before any work, a mission the MILP cannot represent (SpecError: exit 2).
+
+    Hard constraints are rows of the MILP (a predicate the encoder cannot represent is
+    refused when the program is built). ``ignore_quadratic`` accepts quadratic costs and
+    leaves them out of the objective (for a seed that another optimiser refines)."""
     model = mission.model
     if model.linear is None:
         raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
@@ -78,11 +83,7 @@ def check_encodable(mission: Mission) -> None:
     if mission.design.kind == "tracking" and mission.design.actuator_limits:
         raise SpecError("the mixed-integer baseline cannot encode design.actuator_limits "
                         "(saturation inside the loop is not linear); use cg, dr or nominal")
-    if mission.constraints:
-        raise SpecError("the mixed-integer baseline does not encode hard constraints "
-                        f"(constraints: {', '.join(mission.constraints)}); use cg, dr or "
-                        "nominal")
-    if mission.cost.quadratic:
+    if mission.cost.quadratic and not ignore_quadratic:
         raise SpecError("the mixed-integer baseline's objective is linear: it cannot use "
                         "cost.state_weights, input_weights or terminal_weights; use cg, dr or "
                         "nominal")
@@ -118,9 +119,13 @@ def solve_mip(
     seed: int = 0,
     relative_gap: float = 1e-4,
     feasibility_tolerance: float | None = None,
+    ignore_quadratic: bool = False,
 ) -> MipPlan:
-    """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report."""
-    check_encodable(mission)
+    """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
+
+    Every hard constraint of the mission holds at every step of its window on every example
+    (its margin's encoded lower bound is >= 0, so the true margin is too)."""
+    check_encodable(mission, ignore_quadratic=ignore_quadratic)
     build_start = time.perf_counter()
     K = fixed_gain(mission, gain)
     builder = _Builder(mission, K, facets)
@@ -295,7 +300,30 @@ class _Builder:
         columns["t"] = [k * mission.dt for k in range(steps + 1)]
         encoder = StlEncoder(milp, columns, mission.signals, steps + 1, mission.dt,
                              facets=self.facets, text=mission.spec_text, source=mission.source)
+        self._constrain(encoder)
         return encoder.encode(mission.spec)[0]
+
+    def _constrain(self, encoder: StlEncoder) -> None:
+        """Rows that keep every hard constraint's margin >= 0 at every step of its window."""
+        milp = self.milp
+        for c in self.mission.constraints.values():
+            sides = [(">=", c.lo), ("<=", c.hi)]
+            for rel, bound in sides:
+                if bound is None:
+                    continue
+                node = ast.Predicate(c.expr, rel, ast.Number(float(bound)))
+                for k in range(c.first, c.last + 1):
+                    try:
+                        value = encoder.predicate(node, 1, k)
+                    except NotEncodableError as err:
+                        raise SpecError(f"constraint '{c.name}': {err.message}") from None
+                    if isinstance(value, float):
+                        if value < 0:
+                            raise SpecError(f"constraint '{c.name}' cannot hold at step {k} "
+                                            "whatever the plan")
+                        continue
+                    for item in value:
+                        milp.constrain(item.expr, lo=0.0)
 
     def _cell(self, j: int) -> Bounded | float:
         lo, hi = self.milp.lower[j], self.milp.upper[j]

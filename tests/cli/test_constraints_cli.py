@@ -150,10 +150,21 @@ def test_an_infeasible_constraint_is_bad_input(workdir):
     assert not (workdir / "never.json").exists()
 
 
-def test_the_mip_baseline_refuses_constraints(workdir, mission):
-    result = run("plan", mission, "--method", "mip", "-o", workdir / "mip.json", "--quiet")
-    assert result.exit_code == 2
-    assert "does not encode hard constraints" in result.output
+def test_the_mip_baseline_keeps_hard_constraints(workdir, mission):
+    """The constraint px <= 0.95 is a row of the MILP: without it the optimum sits at the
+    target's centre px = 1 (robustness 0.3); with it the plan stops at 0.95 (0.25)."""
+    out = workdir / "mip.json"
+    result = run("plan", mission, "--method", "mip", "-o", out, "--quiet", "--json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(out.read_text())
+    assert doc["mip"]["claimed_rho"] == pytest.approx(0.25, abs=0.01)
+    assert doc["constraints"]["arena"]["worst_margin"] >= -1e-6
+    free = workdir / "free.yaml"
+    free.write_text(NOMINAL.split("constraints:")[0] + "planner: {smoothing: 200}\n")
+    result = run("plan", free, "--method", "mip", "-o", workdir / "free.json", "--quiet")
+    assert result.exit_code == 0, result.output
+    assert json.loads((workdir / "free.json").read_text())["mip"]["claimed_rho"] == \
+        pytest.approx(0.3, abs=0.01)
 
 
 def test_bench_runs_a_mission_without_uncertainty(mission):
