@@ -43,7 +43,7 @@ class _Semantics(NamedTuple):
     """The operations one semantics (exact or smooth) gives each STL operator."""
 
     smooth: bool
-    scale: float
+    scale: float | jax.Array  # k; a traced value under compile_smooth_formula
     top: float
     maximum: Callable[[Sequence[jax.Array]], jax.Array]
     minimum: Callable[[Sequence[jax.Array]], jax.Array]
@@ -94,7 +94,7 @@ _EXACT = _Semantics(
 )
 
 
-def _smooth(k: float) -> _Semantics:
+def _smooth(k: float | jax.Array) -> _Semantics:
     return _Semantics(
         smooth=True,
         scale=k,
@@ -137,14 +137,46 @@ def compile_formula(
     trace = _Compiler(sem, index, dt, text, source).formula(formula)
 
     def robustness_of(X: jax.Array) -> jax.Array:
-        out = trace(X)
-        if sem.smooth:
-            out = jnp.where(
-                out >= BIG / 2, jnp.inf, jnp.where(out <= -BIG / 2, -jnp.inf, out / sem.scale)
-            )
-        return out if at == "all" else out[0]
+        return _finish(trace(X), sem, at)
 
     return robustness_of
+
+
+def compile_smooth_formula(
+    formula: ast.Formula | str,
+    signals: Sequence[str],
+    dt: float,
+    *,
+    at: str = "start",
+    text: str | None = None,
+    source: str | None = None,
+) -> Callable[[jax.Array, jax.Array], jax.Array]:
+    """Like ``compile_formula`` with the smooth semantics, but k is an argument, (X, k) -> rho.
+
+    k may be a traced value (one compiled program serves every k > 0): the operations are the
+    same as for a fixed k, so the values, the error bound and the absence of NaN are too.
+    """
+    if isinstance(formula, str):
+        text = formula
+        formula = parse_formula(formula, source=source)
+    # Validate (intervals, names) once, with any k; the traced version builds the same tree.
+    compile_formula(formula, signals, dt, smoothing=1.0, at=at, text=text, source=source)
+    index = {name: i for i, name in enumerate(signals)}
+
+    def robustness_of(X: jax.Array, k: jax.Array) -> jax.Array:
+        sem = _smooth(jnp.asarray(k, X.dtype))
+        return _finish(_Compiler(sem, index, dt, text, source).formula(formula)(X), sem, at)
+
+    return robustness_of
+
+
+def _finish(out: jax.Array, sem: _Semantics, at: str) -> jax.Array:
+    """Undo the smooth semantics' scaling (+-BIG/2 and beyond are +-inf); pick t = 0 or all."""
+    if sem.smooth:
+        out = jnp.where(
+            out >= BIG / 2, jnp.inf, jnp.where(out <= -BIG / 2, -jnp.inf, out / sem.scale)
+        )
+    return out if at == "all" else out[0]
 
 
 class _Compiler:
