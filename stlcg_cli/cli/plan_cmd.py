@@ -19,6 +19,12 @@ class Method(str, Enum):
     mip = "mip"
 
 
+class Search(str, Enum):
+    auto = "auto"
+    always = "always"
+    off = "off"
+
+
 class Objective(str, Enum):
     mean = "mean"
     soft_worst = "soft-worst"
@@ -51,6 +57,18 @@ def plan(
     = None,
     chi_file: Annotated[Path | None, typer.Option("--chi-file", help="mip: JSON list of chi "
                         "objects to plan for (default: the nominal chi).")] = None,
+    search: Annotated[Search | None, typer.Option("--search", help="Global search for the "
+                      "starting design: auto (default: only if the local optimum for the "
+                      "nominal chi violates the spec), always, off.")] = None,
+    starts: Annotated[int | None, typer.Option("--starts", help="Designs optimised together "
+                      "by the global search (default 16).")] = None,
+    continuation: Annotated[bool | None, typer.Option("--continuation/--no-continuation",
+                            help="Raise the smoothing k in stages (k/100, k/10, k) in the "
+                            "global search (default on).")] = None,
+    mip_seed: Annotated[bool | None, typer.Option("--mip-seed/--no-mip-seed", help="Add the "
+                        "nominal mixed-integer optimum as a start (default: automatic, for "
+                        "linear models with HiGHS installed when no other start satisfies the "
+                        "examples).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the plan summary as JSON.")]
     = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
@@ -77,6 +95,10 @@ def plan(
         "tolerance": tolerance,
         "mip_time_limit": time_limit,
         "mip_facets": facets,
+        "search": search.value if search else None,
+        "starts": starts,
+        "continuation": continuation,
+        "mip_seed": None if mip_seed is None else ("on" if mip_seed else "off"),
     })
     mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
     if seed is None:
@@ -98,6 +120,8 @@ def plan(
                                        "timings")}
         if "mip" in doc:
             summary["mip"] = doc["mip"]
+        if "search" in doc:
+            summary["search"] = doc["search"]
         summary["plan_file"] = str(target)
         summary["rounds"] = len(result.history)
         summary["examples"] = len(result.examples)
@@ -117,6 +141,8 @@ def plan(
                   f"(limit {r.time_limit:g} s); {r.continuous} continuous + {r.binary} binary "
                   f"variables, {r.constraints} constraints; robustness claimed "
                   f"{r.claimed_rho:.6g}, re-simulated {min(r.resimulated_rho):.6g}")
+        if result.search is not None:
+            print(f"  {result.search.summary()}")
         print(f"  plan written to {target}")
     notes = result.notes if result.mip is None else result.notes[1:]
     for note in notes:

@@ -45,6 +45,8 @@ DESIGN_KINDS = ("tracking", "open-loop")
 INTERPOLATIONS = ("hold", "linear")
 PLANNER_METHODS = ("cg", "dr", "nominal", "mip")
 PLANNER_OBJECTIVES = ("mean", "soft-worst")
+#: planner.search and planner.mip_seed: a word, or a YAML boolean (true: the first word).
+PLANNER_SWITCHES = {"search": ("auto", "always", "off"), "mip_seed": ("auto", "on", "off")}
 #: Planner settings: key -> (kind, constraint); ints >= 1 unless said otherwise.
 PLANNER_KEYS: dict[str, str] = {
     "method": "method",
@@ -59,6 +61,11 @@ PLANNER_KEYS: dict[str, str] = {
     "seed": "int>=0",
     "mip_time_limit": "number>0",
     "mip_facets": "int>=4",
+    "search": "search",
+    "starts": "int>=1",
+    "continuation": "boolean",
+    "mip_seed": "mip_seed",
+    "mip_seed_time_limit": "number>0",
 }
 #: The tolerance (relative, in steps) within which the horizon must be a multiple of dt.
 MULTIPLE_TOLERANCE = 1e-9
@@ -775,11 +782,27 @@ class _Reader:
             "int>=4": lambda n, w: self._bounded(doc.integer(n, w), n, w, 4, "an integer >= 4"),
             "number>0": lambda n, w: self._positive(doc.number(n, w), n, w),
             "number>=0": lambda n, w: self._bounded(doc.number(n, w), n, w, 0, "a number >= 0"),
+            "boolean": lambda n, w: self._flag(n, w),
+            "search": lambda n, w: self._switch(n, w, PLANNER_SWITCHES["search"]),
+            "mip_seed": lambda n, w: self._switch(n, w, PLANNER_SWITCHES["mip_seed"]),
         }
         for key in PLANNER_KEYS:
             if key in f:
                 out[key] = checks[PLANNER_KEYS[key]](f[key][1], f"planner.{key}")
         return out
+
+    def _flag(self, node: Node, what: str) -> bool:
+        value = self.doc.scalar(node, what)
+        if not isinstance(value, bool):
+            raise self.err(f"{what} must be true or false, got {value!r}", node)
+        return value
+
+    def _switch(self, node: Node, what: str, words: tuple[str, ...]) -> str:
+        """One of ``words``; YAML true means the first (auto), false the last (off)."""
+        value = self.doc.scalar(node, what)
+        if isinstance(value, bool):
+            return words[0] if value else words[-1]
+        return self.doc.choice(node, what, words)
 
     def _bounded(self, value: float, node: Node, what: str, least: float, expected: str):
         if value < least:

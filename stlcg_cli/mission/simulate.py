@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..stl import ast
-from ..stl.compile import compile_formula
+from ..stl.compile import compile_formula, compile_smooth_formula
 from ..stl.expressions import compile_expression
 from .model import Mission
 from .spaces import ExogenousSpace, Theta, design_space, exogenous_space, split_chi
@@ -150,6 +150,21 @@ def formula_fn(
     )
 
 
+def smooth_formula_fn(
+    mission: Mission, formula: ast.Formula | None = None, *, at: str = "start"
+) -> Callable[[jax.Array, jax.Array], jax.Array]:
+    """The smooth robustness of ``formula`` (the spec by default) with k an argument:
+    (table, k) -> rho, one compiled program for every k > 0."""
+    return compile_smooth_formula(
+        mission.spec if formula is None else formula,
+        table_names(mission),
+        mission.dt,
+        at=at,
+        text=mission.spec_text if formula is None else None,
+        source=mission.source,
+    )
+
+
 def robustness_fn(
     mission: Mission, *, smoothing: float | None = None
 ) -> Callable[[Theta, jax.Array], jax.Array]:
@@ -203,5 +218,6 @@ __all__ = [
     "robustness_fn",
     "rollout_fn",
     "simulate",
+    "smooth_formula_fn",
     "table_names",
 ]

@@ -57,17 +57,32 @@ def make_theta_optimizer(
     """A jitted (theta0, examples, mask) -> ThetaResult minimising the example loss in the box."""
     loss = example_loss(problem, objective, temperature)
     lower, upper = problem.theta_bounds()
+    return jax.jit(projected_adam(loss, lower, upper, iterations=iterations,
+                                  learning_rate=learning_rate))
+
+
+def projected_adam(
+    loss: Callable[..., jax.Array],
+    lower: Theta,
+    upper: Theta,
+    *,
+    iterations: int,
+    learning_rate: float,
+) -> Callable[..., ThetaResult]:
+    """(theta0, *args) -> ThetaResult minimising loss(theta, *args) over the box [lower, upper]
+    with Adam (cosine-decayed step) and projection, as one ``lax.scan``; pure, not jitted (so
+    it can be vmapped over theta0)."""
     schedule = optax.cosine_decay_schedule(learning_rate, iterations, alpha=0.05)
     optimizer = optax.adam(schedule)
     value_and_grad = jax.value_and_grad(loss)
 
-    def run(theta0: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
+    def run(theta0: Theta, *args: jax.Array) -> ThetaResult:
         state = optimizer.init(theta0)
-        init_loss = loss(theta0, examples, mask)
+        init_loss = loss(theta0, *args)
 
         def step(carry, _):
             theta, opt_state, best, best_loss = carry
-            value, grad = value_and_grad(theta, examples, mask)
+            value, grad = value_and_grad(theta, *args)
             grad = jax.tree.map(lambda g: jnp.where(jnp.isfinite(g), g, 0.0), grad)
             improved = value < best_loss
             best = jax.tree.map(lambda b, t: jnp.where(improved, t, b), best, theta)
@@ -79,8 +94,8 @@ def make_theta_optimizer(
 
         carry = (theta0, state, theta0, init_loss)
         (theta, _, best, best_loss), losses = jax.lax.scan(step, carry, None, length=iterations)
-        last = loss(theta, examples, mask)
+        last = loss(theta, *args)
         final = jax.tree.map(lambda b, t: jnp.where(last < best_loss, t, b), best, theta)
         return ThetaResult(final, jnp.minimum(last, best_loss), losses)
 
-    return jax.jit(run)
+    return run

@@ -95,6 +95,8 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
     }
     if result.mip is not None:
         doc["mip"] = result.mip.as_dict()
+    if result.search is not None:
+        doc["search"] = result.search.as_dict()
     return doc
 
 

@@ -36,6 +36,8 @@ from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import make_problem, sample_uniform
+from .search import SearchReport, SearchSettings, search_start
+from .search import validate as validate_search
 
 METHODS = ("cg", "dr", "nominal", "mip")
 
@@ -59,12 +61,33 @@ class PlannerSettings:
     adversary_iterations: int = 100
     mip_time_limit: float = 60.0
     mip_facets: int = 16
+    # the global search for the starting design (see ``search``)
+    search: str = "auto"
+    starts: int = 16
+    continuation: bool = True
+    mip_seed: str = "auto"
+    mip_seed_time_limit: float = 10.0
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(
             budget=self.adversary_budget,
             restarts=self.adversary_restarts,
             iterations=self.adversary_iterations,
+        )
+
+    def search_settings(self) -> SearchSettings:
+        return SearchSettings(
+            mode=self.search,
+            starts=self.starts,
+            continuation=self.continuation,
+            mip_seed=self.mip_seed,
+            mip_time_limit=self.mip_seed_time_limit,
+            mip_facets=self.mip_facets,
+            smoothing=self.smoothing,
+            iterations=self.inner_iterations,
+            learning_rate=self.learning_rate,
+            objective=self.objective,
+            temperature=self.temperature,
         )
 
 
@@ -81,6 +104,11 @@ _FROM_MISSION = (
     "dr_examples",
     "mip_time_limit",
     "mip_facets",
+    "search",
+    "starts",
+    "continuation",
+    "mip_seed",
+    "mip_seed_time_limit",
 )
 
 
@@ -109,6 +137,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
         raise SpecError(f"mip_facets must be at least 4, got {settings.mip_facets}")
     if not settings.smoothing > 0:
         raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
+    validate_search(settings.search_settings())
     return settings
 
 
@@ -146,6 +175,7 @@ class PlanResult:
     status: str  # "robust" (worst case found satisfies the spec) | "not-robust" | "failed"
     notes: list[str] = field(default_factory=list)
     mip: MipReport | None = None  # the mixed-integer solve, for method mip
+    search: SearchReport | None = None  # the global search for the starting design
 
     @property
     def succeeded(self) -> bool:
@@ -208,6 +238,13 @@ def plan(
     optimizer = optimizer.lower(theta, examples0, mask0).compile()
     falsifier.warm_up(theta)
     compile_seconds = time.perf_counter() - compile_start
+    # The global search picks the starting design (by default only if the initial design's
+    # local optimum, which round 1 would compute anyway, violates one of the first examples).
+    search_begin = time.perf_counter()
+    begin = search_start(problem, settings.search_settings(), theta, examples0, mask0,
+                         optimizer, seed)
+    theta, first_result = begin.theta, begin.result
+    search_seconds = time.perf_counter() - search_begin
 
     history: list[Round] = []
     previous: np.ndarray | None = None
@@ -218,7 +255,10 @@ def plan(
         round_start = time.perf_counter()
         mask = jnp.asarray(np.arange(capacity) < count)
         examples = jnp.asarray(buffer, dtype)
-        result = optimizer(theta, examples, mask)
+        if r == 1 and first_result is not None:  # the search already optimised round 1
+            result = first_result
+        else:
+            result = optimizer(theta, examples, mask)
         if settings.method != "cg":
             # One round, optimised to convergence: warm-started passes until the loss stops
             # improving, at most max_rounds of them (the most any cg run spends).
@@ -235,7 +275,7 @@ def plan(
         extra = None if previous is None else previous[None]
         worst = falsifier(theta, rng, extra)
         entry = Round(r, objective, worst.chi, worst.rho, worst.rho_smooth, count,
-                      time.perf_counter() - round_start)
+                      time.perf_counter() - round_start + (search_seconds if r == 1 else 0.0))
         history.append(entry)
         if progress is not None:
             progress(entry)
@@ -249,7 +289,7 @@ def plan(
             buffer[count] = worst.chi
             counterexample[count] = True
             count += 1
-    optimise_seconds = time.perf_counter() - optimise_start
+    optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho):
         status = "failed"
@@ -273,6 +313,7 @@ def plan(
         total_seconds=time.perf_counter() - start,
         status=status,
         notes=notes,
+        search=begin.report,
     )
 
 

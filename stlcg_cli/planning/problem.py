@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..mission.model import Mission
-from ..mission.simulate import effort, formula_fn, rollout_fn
+from ..mission.simulate import effort, formula_fn, rollout_fn, smooth_formula_fn
 from ..mission.spaces import (
     DesignSpace,
     ExogenousSpace,
@@ -38,6 +38,9 @@ class Problem:
     effort: ThetaChiFn
     cost: ThetaChiFn
     formulas_exact: ThetaChiFn  # (n_formulas,) exact robustness of each named formula
+    #: J(theta, chi) with the smooth robustness at a runtime k: (theta, chi, k) -> J; one
+    #: compiled program serves every k (the global search's smoothing continuation).
+    cost_at: Callable[[Theta, jax.Array, jax.Array], jax.Array] | None = None
 
     @property
     def chi_lower(self) -> jax.Array:
@@ -75,6 +78,12 @@ def make_problem(mission: Mission, smoothing: float) -> Problem:
         r = rollout(theta, chi)
         return -smooth(r.table) + weight * effort(mission, r)
 
+    smooth_at = smooth_formula_fn(mission)
+
+    def cost_at(theta: Theta, chi: jax.Array, k: jax.Array) -> jax.Array:
+        r = rollout(theta, chi)
+        return -smooth_at(r.table, k) + weight * effort(mission, r)
+
     def formulas_exact(theta: Theta, chi: jax.Array) -> jax.Array:
         table = rollout(theta, chi).table
         if not named:
@@ -91,6 +100,7 @@ def make_problem(mission: Mission, smoothing: float) -> Problem:
         effort=effort_of,
         cost=cost,
         formulas_exact=formulas_exact,
+        cost_at=cost_at,
     )
 
 
