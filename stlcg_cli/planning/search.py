@@ -109,6 +109,9 @@ class SearchReport:
     winner: int  # index into scores
     mip: MipSeedReport | None
     seconds: float
+    #: the gate: exact robustness at the nominal chi of the initial design's local optimum for
+    #: the nominal chi alone (nan when the search is off)
+    gate_rho: float = math.nan
 
     @property
     def best(self) -> StartScore:
@@ -132,6 +135,7 @@ class SearchReport:
             "mip": None if self.mip is None else {**asdict(self.mip),
                                                   "rho": finite_or_none(self.mip.rho)},
             "seconds": self.seconds,
+            "gate_rho_nominal": finite_or_none(self.gate_rho),
         }
 
     def summary(self) -> str:
@@ -285,10 +289,12 @@ def search_start(
     count = int(np.asarray(mask).sum())
     schedule = list(settings.schedule())
 
+    gate = [math.nan]
+
     def report(ran: bool, reason: str, scores: list[StartScore], winner: int,
                mip: MipSeedReport | None = None) -> SearchReport:
         return SearchReport(settings.mode, ran, reason, count, schedule, int(settings.iterations),
-                            scores, winner, mip, time.perf_counter() - start)
+                            scores, winner, mip, time.perf_counter() - start, gate[0])
 
     if settings.mode == "off":
         return Start(theta0, None, report(False, "off: the planner starts from the initial "
@@ -302,6 +308,7 @@ def search_start(
     score = jax.jit(worst_example_fn(problem))
     local = optimizer(theta0, gate_examples, gate_mask)
     local_nominal = _finite_or_minus_inf(score(local.theta, gate_examples, gate_mask))
+    gate[0] = local_nominal
     if settings.mode == "auto" and local_nominal > 0:
         reason = (f"not needed: the initial design's local optimum for the nominal chi "
                   f"satisfies it (exact robustness {local_nominal:.6g})")
@@ -315,11 +322,12 @@ def search_start(
     thetas: list[Theta] = [local.theta]
     results: list[ThetaResult | None] = [local if same else None]
 
-    ran = settings.starts > 1 or settings.continuation
+    # Without continuation the initial design's batch run would repeat "local" exactly, so
+    # the batch holds only the drawn starts.
+    size = int(settings.starts) - (0 if settings.continuation else 1)
+    ran = size > 0
     if ran:
         rng = np.random.default_rng([int(seed), 0x5EA4C])
-        size = int(settings.starts)
-        # Without continuation the initial design's batch run would repeat "local" exactly.
         drawn, kinds = draw_starts(problem.design, theta0, size, rng,
                                    include_init=settings.continuation)
         dtype = examples.dtype
