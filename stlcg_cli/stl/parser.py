@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from functools import lru_cache
 from importlib import resources
@@ -22,12 +23,13 @@ _TOKEN_NAMES = {
     "COMMA": "','",
     "NUMBER": "a number",
     "NAME": "a name",
-    "REL": "a comparison (< <= > >=)",
+    "REL": "a comparison (< <= > >= ==)",
     "PLUS": "'+'",
     "MINUS": "'-'",
     "STAR": "'*'",
     "SLASH": "'/'",
     "CIRCUMFLEX": "'^'",
+    "COLON": "':'",
     "$END": "end of input",
 }
 
@@ -58,24 +60,54 @@ def parse_formula(
     *,
     source: str | None = None,
     resolve: bool = True,
+    regions: Mapping[str, object] | None = None,
+    groups: Mapping[str, object] | None = None,
 ) -> ast.Formula:
     """Parse STL text into a formula.
 
     ``formulas`` maps names to already-parsed formulas that the text may refer to by name
     (``reach and speed_limit``); references to them are replaced by the formulas themselves.
     With ``resolve=False`` references stay as :class:`ast.FormulaRef` nodes (for callers that
-    order named formulas by their dependencies first). Raises :class:`SpecError` with line,
-    column and a caret for any problem.
+    order named formulas by their dependencies first). ``regions`` maps names to
+    :mod:`~stlcg_cli.stl.regions` objects (or their mission-file form, e.g.
+    ``{"ball": {"center": {"px": 0, "py": 0}, "radius": 1}}``) for ``inside(...)`` and
+    ``outside(...)``; ``groups`` maps names to lists of region names, group names and lists for
+    ``forall`` / ``exists``. Both are expanded away here: the result holds only plain
+    predicates and Boolean and temporal operators. Raises :class:`SpecError` with line, column
+    and a caret for any problem.
     """
+    from .desugar import make_regions, resolve_groups
+
+    table = make_regions(regions)
+    return parse_formula_with(
+        text, table, resolve_groups(groups, table), formulas, source=source, resolve=resolve
+    )
+
+
+def parse_formula_with(
+    text: str,
+    regions: Mapping[str, object],
+    groups: Mapping[str, tuple],
+    formulas: Mapping[str, ast.Formula] | None = None,
+    *,
+    source: str | None = None,
+    resolve: bool = True,
+) -> ast.Formula:
+    """:func:`parse_formula` over validated tables (see ``desugar.make_regions`` and
+    ``desugar.resolve_groups``)."""
+    from .desugar import desugar
+
     tree = _parse_tree(text, source)
     node = _build(tree, text, source)
-    if not isinstance(node, ast.FORMULA_TYPES):
+    if not isinstance(node, _FORMULA_LIKE):
         raise _located(
             "expected a formula (e.g. 'x > 0'), found an arithmetic expression",
             node.span,
             text,
             source,
         )
+    node = desugar(node, regions, groups,  # type: ignore[arg-type]
+                   lambda message, span: _located(message, span, text, source))
     if not resolve:
         return node
     return resolve_references(node, formulas or {}, text=text, source=source)
@@ -130,6 +162,16 @@ def _syntax_error(err: UnexpectedInput, text: str, source: str | None) -> SpecEr
         if token.type == "$END":
             lines = text.splitlines() or [""]
             line, column = len(lines), len(lines[-1]) + 1
+    hint = _relation_hint(err, text)
+    if hint:
+        return SpecError(hint, text=text, line=line, column=column, source=source)
+    stray = _stray_unit(err, text)
+    if stray is not None:
+        name, start = stray
+        line = text.count("\n", 0, start) + 1
+        column = start - (text.rfind("\n", 0, start) + 1) + 1
+        return SpecError(f"unexpected {name!r}; expected ',', ']' or a time unit (ms, s, min, h)",
+                         text=text, line=line, column=column, source=source)
     expected = sorted(
         {_TOKEN_NAMES.get(e, _keyword_name(e)) for e in (getattr(err, "expected", None) or [])}
     )
@@ -138,6 +180,43 @@ def _syntax_error(err: UnexpectedInput, text: str, source: str | None) -> SpecEr
             expected = [*expected[:8], "..."]
         message += "; expected " + ", ".join(expected)
     return SpecError(message, text=text, line=line, column=column, source=source)
+
+
+_NUMBER_THEN_NAME = re.compile(r"[0-9.]\s*([A-Za-z_][A-Za-z0-9_]*)\s*$")
+
+
+def _stray_unit(err: UnexpectedInput, text: str) -> tuple[str, int] | None:
+    """(name, offset) of a name after an interval bound that was not a unit (``F[1, 2 x > 0``).
+
+    The grammar reads ``NUMBER NAME`` as a bound with a unit, so a missing ']' surfaces one
+    token late; the error belongs at the name.
+    """
+    token = getattr(err, "token", None)
+    expected = set(getattr(err, "expected", None) or ())
+    if token is None or not expected or not expected <= {"COMMA", "RSQB"}:
+        return None
+    match = _NUMBER_THEN_NAME.search(text, 0, token.start_pos or 0)
+    if match is None or match.group(1) in TIME_UNITS:
+        return None
+    return match.group(1), match.start(1)
+
+
+def _relation_hint(err: UnexpectedInput, text: str) -> str | None:
+    """A specific message for '!=' and a lone '=', which are not relations of the language."""
+    pos = getattr(err, "pos_in_stream", None)
+    if pos is None:
+        token = getattr(err, "token", None)
+        pos = getattr(token, "start_pos", None)
+    if pos is None or not 0 <= pos < len(text):
+        return None
+    if text.startswith("!=", pos):
+        return ("'!=' is not a relation of the language: a != b fails only where a equals b "
+                "exactly, so its robustness |a - b| gives no margin worth planning for; write "
+                "'abs(a - b) >= eps' with the margin eps you need")
+    if text[pos] == "=" and isinstance(err, UnexpectedCharacters):
+        return ("unexpected '='; relations are <, <=, >, >= and == (equality, rarely robust: "
+                "prefer 'abs(a - b) <= eps')")
+    return None
 
 
 def _keyword_name(terminal: str) -> str:
@@ -183,8 +262,15 @@ def _token_span(tok: Token) -> ast.Span:
     )
 
 
+#: Formula nodes as the transformer builds them: the AST's, plus regions and quantifiers.
+_FORMULA_LIKE = (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)
+
+#: Built-in formulas over regions: inside(region), outside(region).
+REGION_TESTS = ("inside", "outside")
+
+
 def _kind(node) -> str:
-    return "formula" if isinstance(node, ast.FORMULA_TYPES) else "expression"
+    return "formula" if isinstance(node, _FORMULA_LIKE) else "expression"
 
 
 @v_args(meta=True, inline=True)
@@ -203,7 +289,7 @@ class _ToAst(Transformer):
     def _formula(self, node, op: str):
         if isinstance(node, ast.Name):
             return ast.FormulaRef(node.name, node.span)
-        if not isinstance(node, ast.FORMULA_TYPES):
+        if not isinstance(node, _FORMULA_LIKE):
             raise self._err(
                 f"the operand of {op} must be a formula, not an arithmetic expression "
                 "(compare it, e.g. 'x > 0')",
@@ -215,6 +301,13 @@ class _ToAst(Transformer):
         if isinstance(node, ast.FormulaRef):
             return ast.Name(node.name, node.span)
         if not isinstance(node, ast.EXPRESSION_TYPES):
+            if isinstance(node, ast.RegionTest):
+                raise self._err(
+                    f"the operand of {op} must be an arithmetic expression, not a formula: "
+                    f"{'inside' if node.inside else 'outside'}() is a formula whose "
+                    "robustness is the signed distance to the region",
+                    node.span,
+                )
             raise self._err(f"the operand of {op} must be an arithmetic expression, not a formula",
                             node.span)
         return node
@@ -229,8 +322,19 @@ class _ToAst(Transformer):
             raise self._err(f"the number {tok} is too large to represent", _token_span(tok))
         return ast.Number(value, _token_span(tok))
 
-    def negative_bound(self, meta, tok):
-        raise self._err(f"interval bounds are times from now and must be >= 0, got -{tok}",
+    def bound(self, meta, tok, unit):
+        value = self.number(meta, tok).value
+        if unit is not None:
+            _check_unit(str(unit), _token_span(unit), self._err)
+            value = _to_seconds(value, str(unit))
+            if math.isinf(value):
+                raise self._err(f"the time {tok}{unit} is too large to represent",
+                                _span_of(meta))
+        return ast.Number(value, _span_of(meta))
+
+    def negative_bound(self, meta, tok, unit):
+        shown = f"-{tok}{unit if unit is not None else ''}"
+        raise self._err(f"interval bounds are times from now and must be >= 0, got {shown}",
                         _span_of(meta))
 
     def infinity(self, meta):
@@ -255,10 +359,14 @@ class _ToAst(Transformer):
     def call(self, meta, tok, args):
         fname = str(tok)
         span = _span_of(meta)
+        if fname in REGION_TESTS:
+            return self._region_test(fname, span, args or [])
         if fname not in ast.FUNCTIONS:
             raise self._err(
-                f"unknown function '{fname}'{did_you_mean(fname, ast.FUNCTIONS)}; "
-                f"known: {', '.join(sorted(ast.FUNCTIONS))}",
+                f"unknown function '{fname}'"
+                f"{did_you_mean(fname, [*ast.FUNCTIONS, *REGION_TESTS])}; "
+                f"known: {', '.join(sorted(ast.FUNCTIONS))} (and the formulas "
+                f"{', '.join(REGION_TESTS)})",
                 _token_span(tok),
             )
         args = [self._expr(a, f"{fname}()") for a in (args or [])]
@@ -268,6 +376,55 @@ class _ToAst(Transformer):
         if arity is None and not args:
             raise self._err(f"{fname}() needs at least one argument", span)
         return ast.Call(fname, tuple(args), span)
+
+    def _region_test(self, fname: str, span, args) -> ast.RegionTest:
+        if len(args) != 1 or not isinstance(args[0], ast.FormulaRef):
+            where = args[0].span if len(args) == 1 and args[0].span is not None else span
+            raise self._err(
+                f"{fname}() takes one region, by name (e.g. {fname}(goal)); got "
+                + (f"{len(args)} arguments" if len(args) != 1 else "an expression"),
+                where,
+            )
+        return ast.RegionTest(fname == "inside", args[0].name, span, args[0].span)
+
+    # -- quantifiers
+    def _quantifier(self, universal: bool, meta, binder, domain, body):
+        names, binder_span = binder
+        return ast.Quantifier(
+            universal, names, domain, self._formula(body, "a quantifier"), _span_of(meta),
+            binder_span,
+        )
+
+    def forall(self, meta, binder, domain, body):
+        return self._quantifier(True, meta, binder, domain, body)
+
+    def exists(self, meta, binder, domain, body):
+        return self._quantifier(False, meta, binder, domain, body)
+
+    def binder(self, meta, *names):
+        seen: set[str] = set()
+        for tok in names:
+            if str(tok) in seen:
+                raise self._err(f"the variable '{tok}' is bound twice", _token_span(tok))
+            seen.add(str(tok))
+        return tuple(str(t) for t in names), _span_of(meta)
+
+    def domain_name(self, meta, tok):
+        return ast.DomainName(str(tok), _token_span(tok))
+
+    def domain_list(self, meta, *items):
+        return ast.DomainList(tuple(i for i in items if i is not None), _span_of(meta))
+
+    def domain_call(self, meta, tok, *lists):
+        if str(tok) != "zip":
+            raise self._err(
+                f"unknown list function '{tok}'{did_you_mean(str(tok), ['zip'])}; a list is a "
+                "group's name, a variable, [a, b, ...] or zip(list, list, ...)",
+                _token_span(tok),
+            )
+        if len(lists) < 2:
+            raise self._err("zip() pairs up two or more lists", _span_of(meta))
+        return ast.DomainZip(tuple(lists), _span_of(meta))
 
     # -- arithmetic
     def _binary(self, op, meta, left, right):
@@ -372,6 +529,36 @@ class _ToAst(Transformer):
 
 def _fmt(x: float) -> str:
     return "inf" if math.isinf(x) else f"{x:g}"
+
+
+#: Time units of interval bounds, as rtamt writes them, in seconds (a bare number is seconds).
+TIME_UNITS: dict[str, float] = {"ms": 1e-3, "s": 1.0, "min": 60.0, "h": 3600.0}
+
+#: Spellings people reach for, and the unit they mean.
+_UNIT_ALIASES = {
+    "sec": "s", "secs": "s", "second": "s", "seconds": "s",
+    "msec": "ms", "msecs": "ms", "millisecond": "ms", "milliseconds": "ms",
+    "m": "min", "mins": "min", "minute": "min", "minutes": "min",
+    "hr": "h", "hrs": "h", "hour": "h", "hours": "h",
+}
+
+
+def _check_unit(unit: str, span: ast.Span, error) -> None:
+    """A located SpecError (with a suggestion) for an unknown time unit."""
+    if unit in TIME_UNITS:
+        return
+    alias = _UNIT_ALIASES.get(unit) or _UNIT_ALIASES.get(unit.lower())
+    hint = f" (did you mean '{alias}'?)" if alias else did_you_mean(unit, list(TIME_UNITS))
+    raise error(
+        f"unknown time unit '{unit}'{hint}; interval bounds take ms, s, min or h "
+        "(a bare number is seconds)",
+        span,
+    )
+
+
+def _to_seconds(value: float, unit: str) -> float:
+    """``value`` in a known ``unit`` converted to seconds (ms divides: 100ms is exactly 0.1)."""
+    return value / 1000.0 if unit == "ms" else value * TIME_UNITS[unit]
 
 
 def resolve_references(

@@ -249,3 +249,25 @@ def test_check_does_not_import_jax(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+# ----------------------------------------------------------------------------- regions
+
+
+def test_check_a_mission_with_regions():
+    demo = str(REPO / "specs" / "regions-demo.yaml")
+    result = invoke("check", demo)
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0] == f"{demo}: mission 'regions-demo' is valid (model single-integrator)"
+    assert lines[2] == (
+        "  avoid: G 0.6 - norm(px - 2, py - 1.5) <= 0 and G max(min(px - 0.8, 1.6 - px, "
+        "py - 2.2, 3 - py), 0) - norm(max(0.8 - px, px - 1.6, 0), max(2.2 - py, py - 3, 0)) <= 0"
+    )
+    assert "  signals: px, py" in lines
+
+
+def test_check_a_region_without_a_mission_is_unknown():
+    result = invoke("check", "inside(goal)")
+    assert result.exit_code == 2
+    assert "1:8: unknown region 'goal'; regions: none are defined" in result.stderr
