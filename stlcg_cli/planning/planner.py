@@ -140,6 +140,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     if not settings.smoothing > 0:
         raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
     validate_search(settings.search_settings())
+    check_count("starts", int(settings.starts))
     return settings
 
 
