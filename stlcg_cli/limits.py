@@ -35,6 +35,7 @@ COUNTS = {
     "samples": 1_000_000,
     "budget": 1_000_000,
     "restarts": 4_096,
+    "starts": 4_096,
     "iterations": 100_000,
     "max_boxes": 10_000_000,
     "workers": 256,
