@@ -38,6 +38,8 @@ from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
+from .search import SearchReport, SearchSettings, search_start
+from .search import validate as validate_search
 
 METHODS = ("cg", "dr", "nominal", "mip")
 
@@ -63,12 +65,33 @@ class PlannerSettings:
     mip_facets: int = 16
     #: mu of the exact penalty on hard-constraint violation (see ``problem.Problem``).
     constraint_weight: float = CONSTRAINT_WEIGHT
+    # the global search for the starting design (see ``search``)
+    search: str = "auto"
+    starts: int = 16
+    continuation: bool = True
+    mip_seed: str = "auto"
+    mip_seed_time_limit: float = 10.0
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(
             budget=self.adversary_budget,
             restarts=self.adversary_restarts,
             iterations=self.adversary_iterations,
+        )
+
+    def search_settings(self) -> SearchSettings:
+        return SearchSettings(
+            mode=self.search,
+            starts=self.starts,
+            continuation=self.continuation,
+            mip_seed=self.mip_seed,
+            mip_time_limit=self.mip_seed_time_limit,
+            mip_facets=self.mip_facets,
+            smoothing=self.smoothing,
+            iterations=self.inner_iterations,
+            learning_rate=self.learning_rate,
+            objective=self.objective,
+            temperature=self.temperature,
         )
 
 
@@ -85,6 +108,11 @@ _FROM_MISSION = (
     "dr_examples",
     "mip_time_limit",
     "mip_facets",
+    "search",
+    "starts",
+    "continuation",
+    "mip_seed",
+    "mip_seed_time_limit",
 )
 
 
@@ -117,6 +145,8 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
         raise SpecError(f"constraint_weight must be a positive number, got "
                         f"{settings.constraint_weight}")
+    validate_search(settings.search_settings())
+    check_count("starts", int(settings.starts))
     return settings
 
 
@@ -158,6 +188,7 @@ class PlanResult:
     #: The cost terms at the nominal chi: effort (N s), and the weighted effort, state, input,
     #: terminal and total cost (see ``cost_terms``).
     cost: dict[str, float] = field(default_factory=dict)
+    search: SearchReport | None = None  # the global search for the starting design
 
     @property
     def succeeded(self) -> bool:
@@ -228,6 +259,13 @@ def plan(
     optimizer = optimizer.lower(theta, examples0, mask0).compile()
     falsifier.warm_up(theta)
     compile_seconds = time.perf_counter() - compile_start
+    # The global search picks the starting design (by default only if the initial design's
+    # local optimum, which round 1 would compute anyway, violates one of the first examples).
+    search_begin = time.perf_counter()
+    begin = search_start(problem, settings.search_settings(), theta, examples0, mask0,
+                         optimizer, seed)
+    theta, first_result = begin.theta, begin.result
+    search_seconds = time.perf_counter() - search_begin
 
     history: list[Round] = []
     previous: np.ndarray | None = None
@@ -238,7 +276,10 @@ def plan(
         round_start = time.perf_counter()
         mask = jnp.asarray(np.arange(capacity) < count)
         examples = jnp.asarray(buffer, dtype)
-        result = optimizer(theta, examples, mask)
+        if r == 1 and first_result is not None:  # the search already optimised round 1
+            result = first_result
+        else:
+            result = optimizer(theta, examples, mask)
         if single:
             # One round, optimised to convergence: warm-started passes until the loss stops
             # improving, at most max_rounds of them (the most any cg run spends).
@@ -255,7 +296,8 @@ def plan(
         extra = None if previous is None else previous[None]
         worst = falsifier(theta, rng, extra)
         entry = Round(r, objective, worst.chi, worst.rho, worst.rho_smooth, count,
-                      time.perf_counter() - round_start, worst.worst_margin)
+                      time.perf_counter() - round_start + (search_seconds if r == 1 else 0.0),
+                      worst.worst_margin)
         history.append(entry)
         if progress is not None:
             progress(entry)
@@ -270,7 +312,7 @@ def plan(
             buffer[count] = learn
             counterexample[count] = True
             count += 1
-    optimise_seconds = time.perf_counter() - optimise_start
+    optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
         status = "failed"
@@ -296,6 +338,7 @@ def plan(
         status=status,
         notes=notes,
         cost=cost_terms(problem, theta),
+        search=begin.report,
     )
 
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..mission.constraints import constraint_traces_fn, margins, quadratic_terms
 from ..mission.model import Mission
-from ..mission.simulate import effort, formula_fn, rollout_fn, table_names
+from ..mission.simulate import effort, formula_fn, rollout_fn, smooth_formula_fn, table_names
 from ..mission.spaces import (
     DesignSpace,
     ExogenousSpace,
@@ -56,6 +56,12 @@ class Problem:
     violation: ThetaChiFn | None = None  # sum_c max(0, -smooth margin_c)
     cost_and_violation: Callable[[Theta, jax.Array], tuple[jax.Array, jax.Array]] | None = None
     constraint_weight: float = CONSTRAINT_WEIGHT
+    #: (J, violation) with the spec's smooth robustness at a runtime k: (theta, chi, k); one
+    #: compiled program serves every k (the global search's smoothing continuation). The
+    #: constraint violation is always at the planner's k.
+    cost_and_violation_at: (
+        Callable[[Theta, jax.Array, jax.Array], tuple[jax.Array, jax.Array]] | None
+    ) = None
 
     @property
     def has_constraints(self) -> bool:
@@ -135,6 +141,17 @@ def make_problem(
     def violation(theta: Theta, chi: jax.Array) -> jax.Array:
         return jnp.sum(jax.nn.relu(-constraints_smooth(theta, chi)))
 
+    smooth_at = smooth_formula_fn(mission)
+
+    def cost_and_violation_at(
+        theta: Theta, chi: jax.Array, k_run: jax.Array
+    ) -> tuple[jax.Array, jax.Array]:
+        r = rollout(theta, chi)
+        J = -smooth_at(r.table, k_run) + weight * effort(mission, r)
+        if quadratic_on:
+            J = J + jnp.sum(quadratic_terms(mission, r.states, r.inputs))
+        return J, jnp.sum(jax.nn.relu(-margins(traces_of(r.table), k)))
+
     def formulas_exact(theta: Theta, chi: jax.Array) -> jax.Array:
         table = rollout(theta, chi).table
         if not named:
@@ -161,6 +178,7 @@ def make_problem(
         violation=violation,
         cost_and_violation=cost_and_violation,
         constraint_weight=float(constraint_weight),
+        cost_and_violation_at=cost_and_violation_at,
     )
 
 
