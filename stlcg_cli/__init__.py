@@ -20,7 +20,7 @@ from .stl.printer import format_formula as format_formula
 __version__ = "0.1.0"
 
 _LAZY = {
-    "robustness": "stlcg_cli.stl.compile",
+    "robustness": "stlcg_cli.stl.evaluate",
     "compile_formula": "stlcg_cli.stl.compile",
     "signal_table": "stlcg_cli.stl.compile",
     "load_mission": "stlcg_cli.mission.loader",
@@ -47,8 +47,8 @@ if TYPE_CHECKING:
     from .mission.spaces import design_space as design_space
     from .mission.spaces import exogenous_space as exogenous_space
     from .stl.compile import compile_formula as compile_formula
-    from .stl.compile import robustness as robustness
     from .stl.compile import signal_table as signal_table
+    from .stl.evaluate import robustness as robustness
 
 
 def __getattr__(name: str) -> Any:

@@ -20,6 +20,7 @@ from ..errors import SpecError
 from . import ast
 from .analysis import Steps, interval_steps, signal_names
 from .expressions import compile_expression
+from .numpy_eval import stack_signals
 from .parser import parse_formula
 from .reductions import (
     BIG,
@@ -276,28 +277,7 @@ def signal_table(
     signals: Mapping[str, object], names: Sequence[str], dtype: object = None
 ) -> jax.Array:
     """Stack named 1-D signals into the (N, len(names)) table compiled formulas read."""
-    columns = []
-    length = None
-    for name in names:
-        if name not in signals:
-            raise SpecError(f"the trace has no signal '{name}'; it has: {', '.join(signals)}")
-        col = np.asarray(signals[name], dtype=float)
-        if col.ndim != 1:
-            raise SpecError(f"signal '{name}' must be one-dimensional, got shape {col.shape}")
-        if length is not None and col.shape[0] != length:
-            raise SpecError(
-                f"signals differ in length: '{name}' has {col.shape[0]} samples, "
-                f"'{names[0]}' has {length}"
-            )
-        length = col.shape[0]
-        columns.append(col)
-    if length == 0:
-        raise SpecError("the trace is empty: signals need at least one sample")
-    if not columns:
-        any_signal = next(iter(signals.values()), None)
-        length = 1 if any_signal is None else max(1, len(np.asarray(any_signal)))
-        return jnp.zeros((length, 0), dtype or _default_dtype())
-    return jnp.asarray(np.stack(columns, axis=1), dtype or _default_dtype())
+    return jnp.asarray(stack_signals(signals, names), dtype or _default_dtype())
 
 
 def robustness(
