@@ -35,6 +35,50 @@ def load_trace_csv(path: str | Path) -> Trace:
     path = Path(path)
     source = str(path)
     text = read_text_file(path, "trace file")
+    quick = _load_plain_csv(text, source)
+    return quick if quick is not None else _load_checked_csv(text, source)
+
+
+class _NotPlainError(Exception):
+    """The quick reader met something that needs the checking reader's located message."""
+
+
+def _load_plain_csv(text: str, source: str) -> Trace | None:
+    """The trace of a well-formed CSV read in one vectorised pass, or None for anything else.
+
+    Applies only when the first line is a valid header and every other line holds one
+    finite number per column (empty lines allowed); anything else (a bad cell, a ragged row,
+    a non-uniform t) returns None so that the checking reader can locate the problem.
+    """
+    first, _, body = text.partition("\n")
+    header = [c.strip() for c in next(csv.reader([first]), [])]
+    if not header or not all(header) or len(set(header)) != len(header) or not body.strip():
+        return None
+    try:
+        table = np.loadtxt(
+            body.splitlines(), delimiter=",", comments=None, dtype=np.float64, ndmin=2
+        )
+    except ValueError:
+        return None
+    if table.shape[1] != len(header) or not np.all(np.isfinite(table)):
+        return None
+    columns = np.ascontiguousarray(table.T)
+    signals = {name: columns[j] for j, name in enumerate(header)}
+    dt = None
+    if "t" in signals:
+
+        def not_plain(message: str, row: int) -> _NotPlainError:
+            return _NotPlainError(message)
+
+        try:
+            dt = _uniform_step(signals["t"], not_plain)
+        except _NotPlainError:
+            return None
+    return Trace(signals, dt, source)
+
+
+def _load_checked_csv(text: str, source: str) -> Trace:
+    """Read a CSV cell by cell, raising a located SpecError at the first bad input."""
     rows = list(csv.reader(text.splitlines()))
     lines = text.splitlines()
 

@@ -183,3 +183,59 @@ def test_time_error_line_counts_blank_lines(tmp_path):
     err = load_error(tmp_path, "t,x\n0,1\n\n1,2\n0.5,3\n")
     assert "must increase" in err.message
     assert err.line == 5, str(err)
+
+
+# ----------------------------------------------------------------------------- quick reader
+
+_QUICK_CASES = [
+    "t,x,y\n0,1,2\n0.5,2,1\n1.0,3,0\n",
+    "x\n1\n2\n3\n",
+    " t , x \n0 , 1e-3\n\n1,-2.5\n2,+3\n",  # spaces, an empty line, signs, exponents
+    "t,x\r\n0,1\r\n1,2\r\n",
+    "t,x\n0,1\n  \n1,2\n",  # a whitespace-only line: only the checking reader skips it
+    "\nt,x\n0,1\n1,2\n",  # a blank line before the header
+    "t,x\n0,1\n1,nan\n",
+    "t,x\n0,1\n1,2,3\n",
+    "t,x\n0,1\n1,\n",
+    "t,t\n0,1\n",
+    "t,,x\n0,1,2\n",
+    "t,x\n0,1\n1,2\n1.5,3\n",
+    "t,x\n",
+    'x,y\n"1",2\n',
+]
+
+
+@pytest.mark.parametrize("text", _QUICK_CASES)
+def test_quick_reader_agrees_with_checking_reader(text):
+    """Whatever the vectorised reader accepts, the cell-by-cell reader reads identically;
+    whatever it declines, load_trace_csv answers as the checking reader does."""
+    from stlcg_cli.traces import _load_checked_csv, _load_plain_csv
+
+    try:
+        checked = _load_checked_csv(text, "f.csv")
+    except SpecError as err:
+        checked = err
+    quick = _load_plain_csv(text, "f.csv")
+    if quick is None:
+        return
+    assert not isinstance(checked, SpecError), f"quick reader accepted bad input: {checked}"
+    assert list(quick.signals) == list(checked.signals)
+    assert quick.dt == checked.dt
+    for name in quick.signals:
+        np.testing.assert_array_equal(quick.signals[name], checked.signals[name])
+
+
+def test_quick_reader_takes_a_large_plain_trace(tmp_path):
+    rng = np.random.default_rng(0)
+    n = 20_000
+    x = rng.normal(size=n)
+    body = "\n".join(f"{0.1 * i:.1f},{float(v)!r}" for i, v in enumerate(x))
+    path = tmp_path / "big.csv"
+    path.write_text("t,x\n" + body + "\n", encoding="utf-8")
+    from stlcg_cli.traces import _load_plain_csv
+
+    quick = _load_plain_csv(path.read_text(encoding="utf-8"), str(path))
+    assert quick is not None
+    trace = load_trace_csv(path)
+    np.testing.assert_array_equal(trace.signals["x"], x)
+    assert trace.dt == pytest.approx(0.1)

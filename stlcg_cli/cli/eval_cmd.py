@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 
 from ..errors import SpecError, did_you_mean
@@ -61,19 +63,16 @@ def eval_(
     if smoothing is not None and not (smoothing > 0 and math.isfinite(smoothing)):
         raise SpecError(f"--smoothing must be a positive number, got {smoothing:g}")
 
-    from .jaxsetup import init_jax
+    if smoothing is None:  # exact: NumPy, no JAX start-up or compilation
+        from ..stl.numpy_eval import evaluate
 
-    init_jax(x64=True)
-    from ..stl.compile import compile_formula, robustness
-
-    compile_formula(formula, names, dt, smoothing=smoothing, text=text, source=source)
-    values = robustness(formula, data.signals, dt, smoothing=smoothing, at="all")
+        result = evaluate(formula, data.signals, dt, text=text, source=source)
+        values = result.trace
+        parts = [(format_formula(child), v) for child, v in result.parts]
+    else:
+        values, parts = _smooth_robustness(formula, data.signals, dt, smoothing, text, source)
     rho0 = float(values[0])
     satisfied = rho0 > 0
-    parts = [
-        (format_formula(child), robustness(child, data.signals, dt, smoothing=smoothing))
-        for child in ast.children(formula)
-    ]
     if as_json:
         from ..io import finite_or_none as json_value
 
@@ -107,6 +106,30 @@ def eval_(
         for f, v in parts:
             print(f"  {_show(v):>12}  {f}")
     raise typer.Exit(OK if satisfied else VIOLATED)
+
+
+def _smooth_robustness(
+    formula: ast.Formula,
+    signals: Mapping[str, np.ndarray],
+    dt: float,
+    smoothing: float,
+    text: str,
+    source: str | None,
+) -> tuple[np.ndarray, list[tuple[str, float]]]:
+    """The smooth robustness trace and each top-level sub-formula's value at t = 0 (JAX)."""
+    from .jaxsetup import init_jax
+
+    init_jax(x64=True)
+    from ..stl.compile import compile_formula, robustness
+
+    names = signal_names(formula)
+    compile_formula(formula, names, dt, smoothing=smoothing, text=text, source=source)
+    values = np.asarray(robustness(formula, signals, dt, smoothing=smoothing, at="all"))
+    parts = [
+        (format_formula(child), robustness(child, signals, dt, smoothing=smoothing))
+        for child in ast.children(formula)
+    ]
+    return values, parts
 
 
 def _show(x: float) -> str:
