@@ -138,7 +138,7 @@ def _uniform_step(t: np.ndarray, error) -> float | None:
     if np.any(steps <= 0):
         bad = int(np.argmax(steps <= 0)) + 1
         raise error("the t column must increase from row to row", bad)
-    typical = float(np.median(steps))
+    typical = _median(steps)
     tol = 1e-6 * typical + 1e-9 * float(np.max(np.abs(t)))
     off = np.abs(steps - typical) > tol
     if np.any(off):
@@ -149,6 +149,15 @@ def _uniform_step(t: np.ndarray, error) -> float | None:
             bad,
         )
     return float((t[-1] - t[0]) / (t.shape[0] - 1))
+
+
+def _median(x: np.ndarray) -> float:
+    """np.median of a non-empty 1-D array, without np.median's import of numpy.ma."""
+    k = x.shape[0] // 2
+    if x.shape[0] % 2:
+        return float(np.partition(x, k)[k])
+    part = np.partition(x, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2)
 
 
 def _column(line: str, index: int) -> int:

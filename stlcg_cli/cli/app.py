@@ -57,3 +57,7 @@ app.command("plot")(plot)
 def main() -> None:
     """Console-script entry point."""
     app()
+
+
+if __name__ == "__main__":
+    main()

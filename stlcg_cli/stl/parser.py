@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 from collections.abc import Mapping
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
 from lark import Lark, Token, Transformer, Tree, v_args
+from lark import __version__ as lark_version
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, VisitError
 
 from ..errors import SpecError, did_you_mean
@@ -41,14 +44,35 @@ def _grammar_text() -> str:
     return source_tree.read_text(encoding="utf-8")
 
 
+def _grammar_cache(grammar: str) -> str | bool:
+    """Where Lark keeps the analysed grammar between processes (False: do not cache).
+
+    A file in the user's own cache folder ($XDG_CACHE_HOME or ~/.cache, then stlplan/),
+    never a shared temporary folder; Lark checks a SHA-256 of the grammar and options stored
+    in it and rebuilds on any mismatch or read error. STLPLAN_NO_CACHE=1 turns it off.
+    """
+    if os.environ.get("STLPLAN_NO_CACHE", "") not in ("", "0"):
+        return False
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    folder = Path(base) / "stlplan" / "grammar"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    digest = hashlib.sha256(grammar.encode("utf-8")).hexdigest()[:16]
+    return str(folder / f"stl-{digest}-lark-{lark_version}.pickle")
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
+    grammar = _grammar_text()
     return Lark(
-        _grammar_text(),
+        grammar,
         parser="lalr",
         lexer="basic",  # keywords are reserved everywhere, not only where they may appear
         propagate_positions=True,
         maybe_placeholders=True,
+        cache=_grammar_cache(grammar),
     )
 
 
