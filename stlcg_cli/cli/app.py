@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import sys
+
 import typer
 
 from .. import __version__
 from .bench_cmd import bench
 from .certify_cmd import certify
 from .check import check
+from .direct import parse_eval_args, run_eval
 from .eval_cmd import eval_
 from .falsify_cmd import falsify
 from .models_cmd import models
@@ -56,6 +59,9 @@ app.command("plot")(plot)
 
 def main() -> None:
     """Console-script entry point."""
+    direct = parse_eval_args(sys.argv[1:])
+    if direct is not None:  # a plain eval command line: skip Typer's (pydantic) coercion
+        sys.exit(run_eval(direct))
     app()
 
 

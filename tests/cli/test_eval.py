@@ -270,3 +270,68 @@ def test_trace_is_required():
     result = invoke("F x > 0")
     assert result.exit_code == 2
     assert "--trace" in result.stderr
+
+
+# ----------------------------------------------------------------------------- no JAX
+
+
+def _jax_modules_after(args: list[str], tmp_path) -> tuple[int, str, str]:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = (
+        "import sys\n"
+        "from typer.testing import CliRunner\n"
+        "from stlcg_cli.cli.app import app\n"
+        f"r = CliRunner().invoke(app, {args!r})\n"
+        "print(r.exit_code)\n"
+        "print(r.stdout.splitlines()[0] if r.stdout else '')\n"
+        "print(sorted(m for m in sys.modules if m == 'jax' or m.startswith(('jax.', 'jaxlib'))))\n"
+    )
+    repo = Path(__file__).resolve().parents[2]
+    env = {k: v for k, v in os.environ.items() if k != "STLPLAN_DEBUG"}
+    env.update(STLPLAN_NO_CACHE="1", PYTHONPATH=str(repo))
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+        cwd=tmp_path, env=env,
+    )
+    assert proc.returncode == 0, proc.stderr
+    code_line, first, modules = proc.stdout.splitlines()
+    return int(code_line), first, modules
+
+
+@pytest.mark.parametrize(
+    "extra", [[], ["--at", "all"], ["--json"], ["--at", "all", "--json"]]
+)
+def test_exact_eval_does_not_import_jax(trace, tmp_path, extra):
+    spec = "(x >= 0) U[0, 0.5] (y <= 1) and O x > 2 and G[0, 1] (F[0, 0.5] y < 0.5)"
+    code, first, modules = _jax_modules_after(["eval", spec, "--trace", trace(), *extra],
+                                              tmp_path)
+    assert code == 1, first
+    assert modules == "[]"
+
+
+def test_smooth_eval_uses_jax(trace, tmp_path):
+    code, first, modules = _jax_modules_after(
+        ["eval", "F x > 2.5", "--trace", trace(), "--smoothing", "10"], tmp_path
+    )
+    assert code == 0, first
+    assert "'jax'" in modules
+
+
+def test_exact_eval_parts_match_library(trace):
+    """The per-sub-formula lines are the library's robustness of each top-level part."""
+    import stlcg_cli as stl
+    from stlcg_cli.traces import load_trace_csv
+
+    path = trace()
+    spec = "F[0, 0.5] x > 2.5 or (x >= 1.5 U y <= 0.5) or H y > 0.5"
+    result = invoke(spec, "--trace", path, "--json")
+    data = json.loads(result.stdout)
+    signals = load_trace_csv(path).signals
+    for part, child in zip(data["subformulas"], stl.parse_formula(spec).operands):
+        want = stl.robustness(child, signals, dt=0.5)
+        assert part["robustness"] == pytest.approx(want, abs=1e-12)
+    assert data["robustness"] == pytest.approx(stl.robustness(spec, signals, dt=0.5))
