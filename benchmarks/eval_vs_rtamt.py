@@ -1,6 +1,7 @@
 """Whole-process `stlplan eval` against rtamt's offline discrete-time monitor on one CSV trace.
 
 Usage: python benchmarks/eval_vs_rtamt.py [--n 100000] [--dt 0.1] [--repeat 3] [--no-cache]
+                                          [--baseline PATH]
 
 Writes a CSV of N samples (t, x, y), then for each formula times fresh processes: `python -m
 stlcg_cli.cli.app eval SPEC --trace FILE --json` (exact semantics, NumPy) and a small script
@@ -17,13 +18,17 @@ trace. Past the end of the trace rtamt pads F with -inf and G with +inf where ou
 clamped to the last sample; the two agree wherever a window holds at least one sample, hence
 at t = 0 for all formulas here (the value compared).
 
+The package is byte-compiled first (`compileall`), as an installed package is (rtamt's is).
 `--no-cache` sets STLPLAN_NO_CACHE=1, so the stlplan process also rebuilds the parser tables
-that it otherwise loads from ~/.cache/stlplan/grammar.
+that it otherwise loads from ~/.cache/stlplan/grammar. `--baseline PATH` adds a column timing
+the same eval command run from another checkout of the project (e.g. one from before the
+NumPy evaluator, whose exact eval went through JAX).
 """
 
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import os
 import platform
@@ -80,7 +85,9 @@ def run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, str]:
     """(wall seconds, child CPU seconds, stdout) of one fresh process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+    proc = subprocess.run(
+        cmd, capture_output=True, text=True, env=env, check=False, cwd=tempfile.gettempdir()
+    )
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode not in (0, 1):
@@ -107,6 +114,7 @@ def main() -> None:
     parser.add_argument("--dt", type=float, default=0.1)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--no-cache", action="store_true")
+    parser.add_argument("--baseline", type=Path, default=None)
     args = parser.parse_args()
 
     import rtamt  # noqa: F401  (fail early if it is missing: pip install -e ".[dev]")
@@ -115,6 +123,11 @@ def main() -> None:
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
     if args.no_cache:
         env["STLPLAN_NO_CACHE"] = "1"
+    compileall.compile_dir(REPO / "stlcg_cli", quiet=1)
+    base_env = None
+    if args.baseline is not None:
+        compileall.compile_dir(args.baseline / "stlcg_cli", quiet=1)
+        base_env = {**env, "PYTHONPATH": str(args.baseline.resolve())}
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "trace.csv"
@@ -129,21 +142,32 @@ def main() -> None:
             r_wall, r_cpu, out = timed(cmd, env, args.repeat)
             rho_r = float(out)
             agree = abs(rho_s - rho_r) <= 1e-9 * max(1.0, abs(rho_r))
-            rows.append((ours, s_wall, s_cpu, r_wall, r_cpu, rho_s, rho_r, agree))
+            base = None
+            if base_env is not None:
+                cmd = [sys.executable, "-c", "from stlcg_cli.cli.app import main; main()",
+                       "eval", ours, "--trace", str(trace), "--json"]
+                b_wall, b_cpu, out = timed(cmd, base_env, args.repeat)
+                rho_b = json.loads(out)["robustness"]
+                agree = agree and abs(rho_s - rho_b) <= 1e-9 * max(1.0, abs(rho_b))
+                base = (b_wall, b_cpu)
+            rows.append((ours, s_wall, s_cpu, r_wall, r_cpu, rho_s, rho_r, agree, base))
 
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     print(f"N = {args.n}, dt = {args.dt} s, median of {args.repeat} fresh processes "
           f"(rtamt runs over 20 s once); Python {platform.python_version()}, "
           f"{platform.machine()}, {os.cpu_count()} CPUs, load average {load}")
     print()
+    extra = " baseline wall (s) | baseline CPU (s) |" if base_env is not None else ""
     print("| formula | stlplan wall (s) | rtamt wall (s) | ratio | stlplan CPU (s) "
-          "| rtamt CPU (s) | ratio | rho stlplan | rho rtamt | agree |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|:---:|")
-    for f, s_wall, s_cpu, r_wall, r_cpu, rho_s, rho_r, agree in rows:
+          f"| rtamt CPU (s) | ratio |{extra} rho stlplan | rho rtamt | agree |")
+    print("|---|---:|---:|---:|---:|---:|---:|" + ("---:|---:|" if extra else "")
+          + "---:|---:|:---:|")
+    for f, s_wall, s_cpu, r_wall, r_cpu, rho_s, rho_r, agree, base in rows:
+        cells = f" {base[0]:.2f} | {base[1]:.2f} |" if base is not None else ""
         print(f"| `{f}` | {s_wall:.2f} | {r_wall:.2f} | {r_wall / s_wall:.1f} | {s_cpu:.2f} "
-              f"| {r_cpu:.2f} | {r_cpu / s_cpu:.1f} | {rho_s:.6g} | {rho_r:.6g} "
+              f"| {r_cpu:.2f} | {r_cpu / s_cpu:.1f} |{cells} {rho_s:.6g} | {rho_r:.6g} "
               f"| {'yes' if agree else 'NO'} |")
-    if not all(r[-1] for r in rows):
+    if not all(r[7] for r in rows):
         sys.exit(1)
 
 
