@@ -26,24 +26,25 @@ class Trace:
         return len(next(iter(self.signals.values()))) if self.signals else 0
 
 
-def load_trace_csv(path: str | Path) -> Trace:
+def load_trace_csv(path: str | Path, *, uniform: bool = True) -> Trace:
     """Load a CSV trace: a header row, then one row per sample; a ``t`` column gives dt.
 
     Raises SpecError (with file, line and column) for a missing file, a ragged row, a value
-    that is not a finite number, a non-uniform or non-increasing ``t`` or an empty trace.
+    that is not a finite number, a non-increasing ``t`` or an empty trace, and, unless
+    ``uniform=False``, a non-uniform ``t`` (then dt is None and :mod:`.resampling` applies).
     """
     path = Path(path)
     source = str(path)
     text = read_text_file(path, "trace file")
-    quick = _load_plain_csv(text, source)
-    return quick if quick is not None else _load_checked_csv(text, source)
+    quick = _load_plain_csv(text, source, uniform)
+    return quick if quick is not None else _load_checked_csv(text, source, uniform)
 
 
 class _NotPlainError(Exception):
     """The quick reader met something that needs the checking reader's located message."""
 
 
-def _load_plain_csv(text: str, source: str) -> Trace | None:
+def _load_plain_csv(text: str, source: str, uniform: bool = True) -> Trace | None:
     """The trace of a well-formed CSV read in one vectorised pass, or None for anything else.
 
     Applies only when the first line is a valid header and every other line holds one
@@ -71,13 +72,13 @@ def _load_plain_csv(text: str, source: str) -> Trace | None:
             return _NotPlainError(message)
 
         try:
-            dt = _uniform_step(signals["t"], not_plain)
+            dt = _uniform_step(signals["t"], not_plain, uniform)
         except _NotPlainError:
             return None
     return Trace(signals, dt, source)
 
 
-def _load_checked_csv(text: str, source: str) -> Trace:
+def _load_checked_csv(text: str, source: str, uniform: bool = True) -> Trace:
     """Read a CSV cell by cell, raising a located SpecError at the first bad input."""
     rows = list(csv.reader(text.splitlines()))
     lines = text.splitlines()
@@ -126,12 +127,15 @@ def _load_checked_csv(text: str, source: str) -> Trace:
     signals = {name: table[:, j] for j, name in enumerate(header)}
     dt = None
     if "t" in signals:
-        dt = _uniform_step(signals["t"], lambda msg, k: error(msg, line_of_sample[k]))
+        dt = _uniform_step(signals["t"], lambda msg, k: error(msg, line_of_sample[k]), uniform)
     return Trace(signals, dt, source)
 
 
-def _uniform_step(t: np.ndarray, error) -> float | None:
-    """The sample time of a uniformly spaced, increasing t column; errors name the bad row."""
+def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
+    """The sample time of a uniformly spaced, increasing t column; errors name the bad row.
+
+    With ``strict=False`` a non-uniform (but increasing) column gives None instead of an error.
+    """
     if t.shape[0] < 2:
         return None
     steps = np.diff(t)
@@ -142,10 +146,13 @@ def _uniform_step(t: np.ndarray, error) -> float | None:
     tol = 1e-6 * typical + 1e-9 * float(np.max(np.abs(t)))
     off = np.abs(steps - typical) > tol
     if np.any(off):
+        if not strict:
+            return None
         bad = int(np.argmax(off)) + 1
         raise error(
             f"the t column is not uniformly spaced (a step of {steps[bad - 1]:g} s here, "
-            f"{typical:g} s elsewhere); resample the trace first",
+            f"{typical:g} s elsewhere); resample it onto a uniform grid first (stlplan eval "
+            "--resample previous, a zero-order hold, or --resample linear)",
             bad,
         )
     return float((t[-1] - t[0]) / (t.shape[0] - 1))

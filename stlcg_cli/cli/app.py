@@ -59,10 +59,24 @@ app.command("plot")(plot)
 
 def main() -> None:
     """Console-script entry point."""
-    direct = parse_eval_args(sys.argv[1:])
-    if direct is not None:  # a plain eval command line: skip Typer's (pydantic) coercion
-        sys.exit(run_eval(direct))
-    app()
+    from .exits import INTERRUPTED, TERMINATED, install_signal_handlers
+
+    install_signal_handlers()
+    try:
+        direct = parse_eval_args(sys.argv[1:])
+        if direct is not None:  # a plain eval command line: skip Typer's (pydantic) coercion
+            sys.exit(run_eval(direct))
+        app()
+    except SystemExit as done:
+        if done.code in (INTERRUPTED, TERMINATED):
+            # Clean-up already ran (finally blocks, the atomic writer); skip the interpreter's
+            # teardown, where XLA's threads can crash a process stopped mid-computation.
+            import os
+
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(int(done.code))
+        raise
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ one call of the ``eval_`` command function, so it is called directly. Anything e
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +18,8 @@ from typing import Any
 _NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf|nan)", re.IGNORECASE)
 
 _VALUED = {"--trace": "trace", "--dt": "dt", "--smoothing": "smoothing", "-k": "smoothing",
-           "--at": "at"}
+           "--at": "at", "--resample": "resample"}
+_RESAMPLE = ("refuse", "previous", "linear")
 _FLAGS = {"--json": "as_json"}
 
 
@@ -56,9 +56,10 @@ def parse_eval_args(argv: list[str]) -> dict[str, Any] | None:
                 return None
             numbers[key] = float(text)
     at = found.get("at", "start")
-    if at not in ("start", "all"):
+    resample = found.get("resample", "refuse")
+    if at not in ("start", "all") or resample not in _RESAMPLE:
         return None
-    from .eval_cmd import At
+    from .eval_cmd import At, Resample
 
     return {
         "spec": spec,
@@ -67,6 +68,7 @@ def parse_eval_args(argv: list[str]) -> dict[str, Any] | None:
         "smoothing": numbers.get("smoothing"),
         "at": At(at),
         "as_json": bool(found.get("as_json", False)),
+        "resample": Resample(resample),
     }
 
 
@@ -80,7 +82,4 @@ def run_eval(kwargs: dict[str, Any]) -> int:
         eval_(**kwargs)
     except typer.Exit as done:
         return done.exit_code
-    except KeyboardInterrupt:
-        print("\nAborted!", file=sys.stderr)
-        return 1
     return 0

@@ -36,6 +36,7 @@ from .reductions import (
     mobius_elements,
     past_window,
 )
+from .relations import margin_of
 
 TraceFn = Callable[[jax.Array], jax.Array]
 
@@ -223,13 +224,12 @@ class _Compiler:
     def predicate(self, node: ast.Predicate) -> TraceFn:
         left = compile_expression(node.left, self.index, text=self.text, source=self.source)
         right = compile_expression(node.right, self.index, text=self.text, source=self.source)
-        greater = node.rel in (">", ">=")
+        relation = margin_of(node.rel)  # one table for both paths (a == b: 0 - |a - b|)
         scale = self.sem.scale
         smooth = self.sem.smooth
 
         def margin(X: jax.Array) -> jax.Array:
-            lhs, rhs = left(X), right(X)
-            value = lhs - rhs if greater else rhs - lhs
+            value = relation(left(X), right(X))
             value = jnp.broadcast_to(value, X.shape[:-1]).astype(X.dtype)
             return jnp.clip(scale * value, -BIG, BIG) if smooth else value
 

@@ -21,7 +21,8 @@ def _at_most(lhs: Any, rhs: Any) -> Any:
 
 
 def _equal(lhs: Any, rhs: Any) -> Any:
-    return -abs(lhs - rhs)
+    # 0 - |a - b|, not -|a - b|: equality shows as 0, not -0 (it never holds robustly)
+    return 0.0 - abs(lhs - rhs)
 
 
 #: rel -> margin(lhs, rhs): positive exactly when the comparison holds strictly inside.

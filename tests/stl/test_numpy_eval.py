@@ -318,10 +318,13 @@ def test_function_predicates_match_python_math(text):
 
 
 def test_equality_relation_margin():
-    """A `==` predicate (built directly: the relation table already knows it) is -|a - b|."""
+    """A `==` predicate has margin 0 - |a - b|, in both paths (one relation table)."""
     phi = ast.Predicate(ast.Name("x"), "==", ast.Number(0.5))
-    got = robustness_trace(phi, {"x": np.array([0.5, 1.0, -1.0])}, 1.0)
-    np.testing.assert_array_equal(got, [-0.0, -0.5, -1.5])
+    signals = {"x": np.array([0.5, 1.0, -1.0])}
+    got = robustness_trace(phi, signals, 1.0)
+    np.testing.assert_array_equal(got, [0.0, -0.5, -1.5])
+    assert not np.signbit(got[0]), "equality shows as 0, not -0"
+    assert_same(got, np.asarray(jax_compile.robustness(phi, signals, 1.0, at="all")), "==")
     with pytest.raises(SpecError, match="unknown comparison '~'"):
         robustness_trace(ast.Predicate(ast.Name("x"), "~", ast.Number(0.5)), {"x": [1.0]}, 1.0)
 
