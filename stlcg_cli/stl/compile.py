@@ -258,7 +258,13 @@ class _Compiler:
         value = sem.chain_value(chain)
         if steps.lo > 0:
             head = self.window_min(phi, Steps(0, steps.lo - 1), future)
-            value = sem.minimum([head, value])
+            joined = sem.minimum([head, value])
+            if future:  # future windows are never empty
+                value = joined
+            else:  # before sample lo the window is empty: the chain's -inf stands (NaN too)
+                n = value.shape[0]
+                late = (jnp.arange(n) >= steps.lo).reshape((n,) + (1,) * (value.ndim - 1))
+                value = jnp.where(late, joined, value)
         return value
 
 

@@ -336,7 +336,10 @@ class _Evaluator:
         value = reduce(clamp_elements(phi, psi), steps.lo, steps.hi, CLAMP)[0]
         if steps.lo > 0:
             head = self.window(phi, Steps(0, steps.lo - 1), future, MIN)
-            value = np.minimum(head, value)
+            joined = np.minimum(head, value)
+            # future windows are never empty; a past one is before sample lo, and there the
+            # chain's -inf stands even where the head holds NaN
+            value = joined if future else np.where(np.arange(self.n) >= steps.lo, joined, value)
         return value
 
     def expression(self, node: ast.Expr) -> np.ndarray:
