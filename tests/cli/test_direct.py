@@ -65,6 +65,8 @@ RUNS = [
     ["F x"],  # bad spec
     ["F xx > 2.5"],  # unknown column
     ["true", "--json"],
+    ["F x > 2.5", "--resample", "previous"],
+    ["F x > 2.5", "--resample", "linear", "--dt", "0.25", "--json"],
 ]
 
 
@@ -88,6 +90,7 @@ def test_direct_run_missing_trace_file(tmp_path, capsys):
         ["--trace", "PATH", "--dt", "abc"],
         ["--trace", "PATH", "--dt", "1_0"],
         ["--trace", "PATH", "--at", "end"],
+        ["--trace", "PATH", "--resample", "cubic"],
         ["--trace", "PATH", "--verbose"],
         ["--trace", "PATH", "second spec"],
         ["--trace", "PATH", "--"],
