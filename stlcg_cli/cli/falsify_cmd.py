@@ -26,7 +26,8 @@ def falsify(
     junit: JunitOption = None,
     github: GithubOption = False,
 ) -> None:
-    """Find the chi that minimises the plan's exact robustness. Exit 1 if it is <= 0."""
+    """Find the chi that minimises the plan's exact robustness, and for each hard constraint
+    the chi that minimises its margin. Exit 1 if the robustness is <= 0 or a margin < 0."""
     with reporting("falsify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
         _falsify(rep, plan_file, budget, restarts, iterations, seed, output, as_json)
 
@@ -53,7 +54,7 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     import numpy as np
 
     from ..planning.falsify import Falsifier, FalsifySettings
-    from ..planning.planfile import load_plan
+    from ..planning.planfile import constraints_document, load_plan
     from ..planning.problem import make_problem
     from .verify_cmd import theta_arrays
 
@@ -69,8 +70,11 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
         "worst_chi": dict(zip(problem.chi.names, result.chi.tolist())),
         "rho_exact": result.rho,
         "rho_smooth": result.rho_smooth,
-        "satisfied": result.rho > 0,
+        "satisfied": result.robust,  # the spec and every hard constraint
+        "spec_satisfied": result.rho > 0,
         "formulas": dict(zip(loaded.mission.formulas, result.formulas.tolist())),
+        "constraints": constraints_document(loaded.mission, result),
+        "constraints_satisfied": result.constraints_hold,
         "evaluated": result.evaluated,
         "seconds": result.seconds,
         "settings": {"budget": budget, "restarts": restarts, "iterations": iterations,
@@ -106,12 +110,19 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     if as_json:
         print(dumps(report), end="")
     else:
-        verdict = "no counterexample found" if result.rho > 0 else "COUNTEREXAMPLE found"
-        print(f"{verdict}: worst exact robustness {result.rho:.6g} "
+        from .plan_cmd import constraint_lines
+
+        head = "no counterexample found" if result.robust else "COUNTEREXAMPLE found"
+        print(f"{head}: worst exact robustness {result.rho:.6g} "
               f"({result.evaluated} chi evaluated in {result.seconds:.1f} s)")
         for name, value in report["formulas"].items():
             print(f"  {value:>12.6g}  {name}")
+        for line in constraint_lines(report["constraints"]):
+            print(line)
         shown = list(report["worst_chi"].items())
-        print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
-              + (" ..." if len(shown) > 12 else ""))
-    raise typer.Exit(OK if result.rho > 0 else VIOLATED)
+        if shown:
+            print("  at " + ", ".join(f"{k}={v:.6g}" for k, v in shown[:12])
+                  + (" ..." if len(shown) > 12 else ""))
+        else:
+            print("  (the mission has no exogenous parameters: one chi, evaluated once)")
+    raise typer.Exit(OK if result.robust else VIOLATED)
