@@ -36,6 +36,50 @@ def load_trace_csv(path: str | Path, *, uniform: bool = True) -> Trace:
     path = Path(path)
     source = str(path)
     text = read_text_file(path, "trace file")
+    quick = _load_plain_csv(text, source, uniform)
+    return quick if quick is not None else _load_checked_csv(text, source, uniform)
+
+
+class _NotPlainError(Exception):
+    """The quick reader met something that needs the checking reader's located message."""
+
+
+def _load_plain_csv(text: str, source: str, uniform: bool = True) -> Trace | None:
+    """The trace of a well-formed CSV read in one vectorised pass, or None for anything else.
+
+    Applies only when the first line is a valid header and every other line holds one
+    finite number per column (empty lines allowed); anything else (a bad cell, a ragged row,
+    a non-uniform t) returns None so that the checking reader can locate the problem.
+    """
+    first, _, body = text.partition("\n")
+    header = [c.strip() for c in next(csv.reader([first]), [])]
+    if not header or not all(header) or len(set(header)) != len(header) or not body.strip():
+        return None
+    try:
+        table = np.loadtxt(
+            body.splitlines(), delimiter=",", comments=None, dtype=np.float64, ndmin=2
+        )
+    except ValueError:
+        return None
+    if table.shape[1] != len(header) or not np.all(np.isfinite(table)):
+        return None
+    columns = np.ascontiguousarray(table.T)
+    signals = {name: columns[j] for j, name in enumerate(header)}
+    dt = None
+    if "t" in signals:
+
+        def not_plain(message: str, row: int) -> _NotPlainError:
+            return _NotPlainError(message)
+
+        try:
+            dt = _uniform_step(signals["t"], not_plain, uniform)
+        except _NotPlainError:
+            return None
+    return Trace(signals, dt, source)
+
+
+def _load_checked_csv(text: str, source: str, uniform: bool = True) -> Trace:
+    """Read a CSV cell by cell, raising a located SpecError at the first bad input."""
     rows = list(csv.reader(text.splitlines()))
     lines = text.splitlines()
 
@@ -98,7 +142,7 @@ def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
     if np.any(steps <= 0):
         bad = int(np.argmax(steps <= 0)) + 1
         raise error("the t column must increase from row to row", bad)
-    typical = float(np.median(steps))
+    typical = _median(steps)
     tol = 1e-6 * typical + 1e-9 * float(np.max(np.abs(t)))
     off = np.abs(steps - typical) > tol
     if np.any(off):
@@ -112,6 +156,15 @@ def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
             bad,
         )
     return float((t[-1] - t[0]) / (t.shape[0] - 1))
+
+
+def _median(x: np.ndarray) -> float:
+    """np.median of a non-empty 1-D array, without np.median's import of numpy.ma."""
+    k = x.shape[0] // 2
+    if x.shape[0] % 2:
+        return float(np.partition(x, k)[k])
+    part = np.partition(x, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2)
 
 
 def _column(line: str, index: int) -> int:

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import sys
+
 import typer
 
 from .. import __version__
 from .bench_cmd import bench
 from .certify_cmd import certify
 from .check import check
+from .direct import parse_eval_args, run_eval
 from .eval_cmd import eval_
 from .falsify_cmd import falsify
 from .models_cmd import models
@@ -60,15 +63,21 @@ def main() -> None:
 
     install_signal_handlers()
     try:
+        direct = parse_eval_args(sys.argv[1:])
+        if direct is not None:  # a plain eval command line: skip Typer's (pydantic) coercion
+            sys.exit(run_eval(direct))
         app()
     except SystemExit as done:
         if done.code in (INTERRUPTED, TERMINATED):
             # Clean-up already ran (finally blocks, the atomic writer); skip the interpreter's
             # teardown, where XLA's threads can crash a process stopped mid-computation.
             import os
-            import sys
 
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(int(done.code))
         raise
+
+
+if __name__ == "__main__":
+    main()

@@ -20,6 +20,7 @@ from ..errors import SpecError
 from . import ast
 from .analysis import Steps, interval_steps, signal_names
 from .expressions import compile_expression
+from .numpy_eval import stack_signals
 from .parser import parse_formula
 from .reductions import (
     BIG,
@@ -35,6 +36,7 @@ from .reductions import (
     mobius_elements,
     past_window,
 )
+from .relations import margin_of
 
 TraceFn = Callable[[jax.Array], jax.Array]
 
@@ -254,16 +256,12 @@ class _Compiler:
     def predicate(self, node: ast.Predicate) -> TraceFn:
         left = compile_expression(node.left, self.index, text=self.text, source=self.source)
         right = compile_expression(node.right, self.index, text=self.text, source=self.source)
-        greater = node.rel in (">", ">=")
-        equal = node.rel == "=="
+        relation = margin_of(node.rel)  # one table for both paths (a == b: 0 - |a - b|)
         scale = self.sem.scale
         smooth = self.sem.smooth
 
         def margin(X: jax.Array) -> jax.Array:
-            lhs, rhs = left(X), right(X)
-            # a == b has margin -|a - b| (0 - |.|, so that equality shows as 0, not -0): it
-            # never holds robustly, at best with 0
-            value = 0.0 - jnp.abs(lhs - rhs) if equal else (lhs - rhs if greater else rhs - lhs)
+            value = relation(left(X), right(X))
             value = jnp.broadcast_to(value, X.shape[:-1]).astype(X.dtype)
             return jnp.clip(scale * value, -BIG, BIG) if smooth else value
 
@@ -292,7 +290,13 @@ class _Compiler:
         value = sem.chain_value(chain)
         if steps.lo > 0:
             head = self.window_min(phi, Steps(0, steps.lo - 1), future)
-            value = sem.minimum([head, value])
+            joined = sem.minimum([head, value])
+            if future:  # future windows are never empty
+                value = joined
+            else:  # before sample lo the window is empty: the chain's -inf stands (NaN too)
+                n = value.shape[0]
+                late = (jnp.arange(n) >= steps.lo).reshape((n,) + (1,) * (value.ndim - 1))
+                value = jnp.where(late, joined, value)
         return value
 
 
@@ -311,28 +315,7 @@ def signal_table(
     signals: Mapping[str, object], names: Sequence[str], dtype: object = None
 ) -> jax.Array:
     """Stack named 1-D signals into the (N, len(names)) table compiled formulas read."""
-    columns = []
-    length = None
-    for name in names:
-        if name not in signals:
-            raise SpecError(f"the trace has no signal '{name}'; it has: {', '.join(signals)}")
-        col = np.asarray(signals[name], dtype=float)
-        if col.ndim != 1:
-            raise SpecError(f"signal '{name}' must be one-dimensional, got shape {col.shape}")
-        if length is not None and col.shape[0] != length:
-            raise SpecError(
-                f"signals differ in length: '{name}' has {col.shape[0]} samples, "
-                f"'{names[0]}' has {length}"
-            )
-        length = col.shape[0]
-        columns.append(col)
-    if length == 0:
-        raise SpecError("the trace is empty: signals need at least one sample")
-    if not columns:
-        any_signal = next(iter(signals.values()), None)
-        length = 1 if any_signal is None else max(1, len(np.asarray(any_signal)))
-        return jnp.zeros((length, 0), dtype or _default_dtype())
-    return jnp.asarray(np.stack(columns, axis=1), dtype or _default_dtype())
+    return jnp.asarray(stack_signals(signals, names), dtype or _default_dtype())
 
 
 def robustness(
