@@ -397,9 +397,10 @@ def _mip_seed(
     from .mip import check_encodable, solve_mip
 
     try:
-        check_encodable(mission)
+        # a seed: quadratic costs are left to the optimiser that polishes it
+        check_encodable(mission, ignore_quadratic=True)
         solved = solve_mip(mission, problem.chi.nominal[None], time_limit=settings.mip_time_limit,
-                           facets=settings.mip_facets, seed=seed)
+                           facets=settings.mip_facets, seed=seed, ignore_quadratic=True)
     except SpecError as err:
         return skipped(f"the spec or design is not MIP-encodable: {err.message}")
     report = solved.report
