@@ -9,6 +9,8 @@
 # |u| <= 0.5. Differences: exact zero-order hold at dt = 1 s; until is non-strict (the key
 # may be reached at the same step the door would be); uncertain start px, py in +-0.05 m
 # (the corridor through the doors is 2 m high and every key 1 m wide).
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-door-puzzle
 description: stlpy door puzzle (keys before doors, then the goal; five obstacles).
 
@@ -32,9 +34,9 @@ groups:
   keys: [key1, key2]
 
 formulas:
-  keys_first: "forall (d, k) in zip(doors, keys): outside(d) U[0, 25] inside(k)"
-  reach: "F[0, 25] inside(goal)"
-  avoid: "G[0, 25] (forall o in obstacles: outside(o))"
+  keys_first: "forall (d, k) in zip(doors, keys): outside(d) U inside(k)"
+  reach: "F inside(goal)"
+  avoid: "G (forall o in obstacles: outside(o))"
 spec: "keys_first and reach and avoid"
 
 constraints:

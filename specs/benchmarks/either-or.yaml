@@ -12,6 +12,8 @@
 # px, py in +-0.05 m around (2, 2) (the targets are 1 m wide, so a margin above 0.05 m is
 # possible on every clause). The nearer target T1 at (1-2, 6-7) is off the way to the goal:
 # a local method that starts towards it, or between both, must choose a disjunct.
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-either-or
 description: stlpy either-or (visit one of two targets and dwell, then the goal; avoid).
 
@@ -28,8 +30,8 @@ groups:
 
 formulas:
   visit: "F[0, 15] (exists t in targets: G[0, 5] inside(t))"
-  reach: "F[0, 20] inside(goal)"
-  avoid: "G[0, 20] outside(obstacle)"
+  reach: "F inside(goal)"
+  avoid: "G outside(obstacle)"
 spec: "visit and reach and avoid"
 
 constraints:

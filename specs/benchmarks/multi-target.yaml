@@ -9,6 +9,8 @@
 # (np.random.seed(0); uniform(0, 9) for each corner), rounded to 4 decimals.
 # Bounds as in stlpy: arena [0, 10]^2 and |v| <= 1 per axis (hard constraints), |u| <= 0.5.
 # Differences: exact zero-order hold at dt = 1 s; uncertain start px, py in +-0.05 m.
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-multi-target
 description: stlpy random multi-target (one target of each of 5 groups, one obstacle).
 
@@ -31,8 +33,8 @@ groups:
   target_groups: [[t1a, t1b], [t2a, t2b], [t3a, t3b], [t4a, t4b], [t5a, t5b]]
 
 formulas:
-  visit_all_groups: "forall g in target_groups: exists t in g: F[0, 25] inside(t)"
-  avoid: "G[0, 25] outside(obstacle)"
+  visit_all_groups: "forall g in target_groups: exists t in g: F inside(t)"
+  avoid: "G outside(obstacle)"
 spec: "visit_all_groups and avoid"
 
 constraints:

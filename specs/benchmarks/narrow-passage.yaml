@@ -8,6 +8,8 @@
 # Bounds as in stlpy: arena [0, 10]^2 and |v| <= 1 per axis (hard constraints), |u| <= 0.5.
 # Differences: exact zero-order hold at dt = 1 s; uncertain start px, py in +-0.05 m (the
 # passages are at least 0.5 m wide, so a 0.05 m margin fits through them).
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-narrow-passage
 description: stlpy narrow passage (one of two goals, four obstacles, a narrow gap).
 
@@ -26,8 +28,8 @@ groups:
   goals: [g1, g2]
 
 formulas:
-  reach: "F[0, 25] (exists g in goals: inside(g))"
-  avoid: "G[0, 25] (forall o in obstacles: outside(o))"
+  reach: "F (exists g in goals: inside(g))"
+  avoid: "G (forall o in obstacles: outside(o))"
 spec: "reach and avoid"
 
 constraints:

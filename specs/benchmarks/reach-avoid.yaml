@@ -9,6 +9,8 @@
 # leaves them free), and the start is uncertain: px, py in +-0.1 m around (1, 2). An open-loop
 # plan moves every start by the same offset, so a plan whose nominal margin exceeds 0.1 m
 # (the goal box is 1 m wide, margin up to 0.5 m) is robust: the box admits a robust plan.
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-reach-avoid
 description: stlpy reach-avoid (double integrator, box goal and obstacle), uncertain start.
 
@@ -20,8 +22,8 @@ regions:
   obstacle: {box: {px: [3, 5], py: [4, 6]}}
 
 formulas:
-  reach: "F[0, 10] inside(goal)"
-  avoid: "G[0, 10] outside(obstacle)"
+  reach: "F inside(goal)"
+  avoid: "G outside(obstacle)"
 spec: "reach and avoid"
 
 initial_state: {vx: 0, vy: 0}

@@ -8,8 +8,13 @@
 # The stones are the 1 m boxes stlpy's generator draws with NumPy's legacy seed 1
 # (np.random.seed(1); uniform(0, 9) for each corner), rounded to 4 decimals.
 # Bounds as in stlpy: arena [0, 10]^2 and |v| <= 1 per axis (hard constraints), |u| <= 0.5.
-# Differences: exact zero-order hold at dt = 1 s; uncertain start px, py in +-0.05 m around
-# (2, 1.3), which lies 0.32 m inside stone s3.
+# Differences: exact zero-order hold at dt = 1 s; uncertain start px, py in +-0.02 m around
+# (2, 1.3), which lies 0.32 m inside stone s3. The box is small because the problem is tight:
+# the best nominal plan stays only about 0.053 m inside the stones (the nominal MILP's
+# optimum with box-face margins), and an open-loop plan shifts with its start, so a start
+# box of +-d leaves a worst-case margin of about 0.053 - d.
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-stepping-stones
 description: stlpy stepping stones (always on some stone, reach the last one).
 
@@ -36,8 +41,8 @@ groups:
   stones: [s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15]
 
 formulas:
-  on_stones: "G[0, 15] (exists s in stones: inside(s))"
-  reach: "F[0, 15] inside(s15)"
+  on_stones: "G (exists s in stones: inside(s))"
+  reach: "F inside(s15)"
 spec: "on_stones and reach"
 
 constraints:
@@ -52,7 +57,7 @@ design:
   input_bounds: {ux: [-0.5, 0.5], uy: [-0.5, 0.5]}
 
 exogenous:
-  initial_state: {px: [1.95, 2.05], py: [1.25, 1.35]}
+  initial_state: {px: [1.98, 2.02], py: [1.28, 1.32]}
 
 cost:
   state_weights: {vx: 1.0e-4, vy: 1.0e-4}

@@ -11,6 +11,8 @@
 # one Euler step); the start is uncertain: x, y in +-0.05 m and heading in +-0.02 rad. An
 # open-loop heading error of 0.02 rad grows to about 0.2 m of position error over the 9 m
 # trip, well inside the goal's 0.75 m radius.
+# Intervals that span the whole horizon are written unbounded (F, G, U): at t = 0 over a trace
+# that ends at the horizon they are the same formula, and cheaper to compile and encode.
 name: bench-unicycle-reach-avoid
 description: stlpy nonlinear reach-avoid (unicycle, disc goal and obstacle), uncertain start.
 
@@ -22,8 +24,8 @@ regions:
   obstacle: {ball: {center: {x: 3.5, y: 5.0}, radius: 1.5}}
 
 formulas:
-  reach: "F[0, 1.5] inside(goal)"
-  avoid: "G[0, 1.5] outside(obstacle)"
+  reach: "F inside(goal)"
+  avoid: "G outside(obstacle)"
 spec: "reach and avoid"
 
 constraints:

@@ -70,6 +70,11 @@ class MipPlan:
     report: MipReport
 
 
+#: How far inside its bounds the MILP keeps a hard constraint, so that the solver's
+#: feasibility tolerance (about 1e-7) never leaves a plan a hair outside.
+CONSTRAINT_SLACK = 1e-5
+
+
 def check_encodable(mission: Mission, *, ignore_quadratic: bool = False) -> None:
     """Refuse, before any work, a mission the MILP cannot represent (SpecError: exit 2).
 
@@ -120,15 +125,20 @@ def solve_mip(
     relative_gap: float = 1e-4,
     feasibility_tolerance: float | None = None,
     ignore_quadratic: bool = False,
+    surrogates: bool = False,
+    constraint_slack: float = CONSTRAINT_SLACK,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
     Every hard constraint of the mission holds at every step of its window on every example
-    (its margin's encoded lower bound is >= 0, so the true margin is too)."""
+    (its margin's encoded lower bound is >= 0, so the true margin is too). ``surrogates``
+    encodes region tests by their piecewise-affine surrogates (a seed for another optimiser:
+    the claimed robustness is then not a bound of the exact one). Hard constraints are kept
+    ``constraint_slack`` inside their bounds."""
     check_encodable(mission, ignore_quadratic=ignore_quadratic)
     build_start = time.perf_counter()
     K = fixed_gain(mission, gain)
-    builder = _Builder(mission, K, facets)
+    builder = _Builder(mission, K, facets, surrogates=surrogates, slack=constraint_slack)
     tops = [builder.example(np.asarray(chi, float)) for chi in np.atleast_2d(examples)]
     rho = builder.robustness_variable(tops)
     milp = builder.milp
@@ -176,8 +186,18 @@ def solve_mip(
 class _Builder:
     """Variables and rows of the MILP, one dynamics copy per example."""
 
-    def __init__(self, mission: Mission, K: np.ndarray | None, facets: int) -> None:
+    def __init__(
+        self,
+        mission: Mission,
+        K: np.ndarray | None,
+        facets: int,
+        *,
+        surrogates: bool = False,
+        slack: float = CONSTRAINT_SLACK,
+    ) -> None:
         self.mission = mission
+        self.surrogates = surrogates
+        self.slack = float(slack)
         self.K = K
         self.facets = facets
         self.milp = Milp()
@@ -299,7 +319,8 @@ class _Builder:
             columns[name] = [self._cell(int(u[k, i])) for k in range(steps + 1)]
         columns["t"] = [k * mission.dt for k in range(steps + 1)]
         encoder = StlEncoder(milp, columns, mission.signals, steps + 1, mission.dt,
-                             facets=self.facets, text=mission.spec_text, source=mission.source)
+                             facets=self.facets, text=mission.spec_text, source=mission.source,
+                             surrogates=self.surrogates)
         self._constrain(encoder)
         return encoder.encode(mission.spec)[0]
 
@@ -322,8 +343,8 @@ class _Builder:
                             raise SpecError(f"constraint '{c.name}' cannot hold at step {k} "
                                             "whatever the plan")
                         continue
-                    for item in value:
-                        milp.constrain(item.expr, lo=0.0)
+                    for item in value:  # strictly inside, by more than HiGHS's tolerance
+                        milp.constrain(item.expr, lo=self.slack)
 
     def _cell(self, j: int) -> Bounded | float:
         lo, hi = self.milp.lower[j], self.milp.upper[j]

@@ -84,7 +84,10 @@ class StlEncoder:
         facets: int = 16,
         text: str | None = None,
         source: str | None = None,
+        surrogates: bool = False,
     ) -> None:
+        """``surrogates``: encode region tests by their piecewise-affine surrogates
+        (``ast.Predicate.surrogate``: far fewer binaries; for a seed, not a bound)."""
         if facets < 4:
             raise SpecError(f"the norm polygons need at least 4 facets, got {facets}")
         self.milp = milp
@@ -93,6 +96,7 @@ class StlEncoder:
         self.n = length
         self.dt = dt
         self.facets = int(facets)
+        self.surrogates = bool(surrogates)
         self.text = text
         self.source = source
         self._memo: dict[tuple[ast.Formula, int], list[Value]] = {}
@@ -202,6 +206,8 @@ class StlEncoder:
                             ast.Predicate(node.left, "<=", node.right, node.span)))
             return self.encode(both, sign)
         if isinstance(node, ast.Predicate):
+            if self.surrogates and node.surrogate is not None:
+                node = ast.Predicate(node.surrogate, node.rel, node.right, node.span)
             return [self.predicate(node, sign, k) for k in range(n)]
         if isinstance(node, ast.FormulaRef):
             raise SpecError(f"unresolved formula reference '{node.name}'")

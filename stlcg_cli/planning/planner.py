@@ -70,7 +70,7 @@ class PlannerSettings:
     starts: int = 16
     continuation: bool = True
     mip_seed: str = "auto"
-    mip_seed_time_limit: float = 10.0
+    mip_seed_time_limit: float = 15.0
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(

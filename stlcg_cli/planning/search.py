@@ -60,7 +60,7 @@ class SearchSettings:
     starts: int = 16  # designs optimised together in the batch (the initial one included)
     continuation: bool = True
     mip_seed: str = "auto"  # auto: if linear, encodable, HiGHS present, best batch rho <= 0
-    mip_time_limit: float = 10.0
+    mip_time_limit: float = 15.0
     mip_facets: int = 16
     smoothing: float = 1000.0  # the mission's k: the continuation's last stage
     iterations: int = 500  # optimiser steps per stage
@@ -203,8 +203,12 @@ def worst_example_fn(problem: Problem) -> Callable[[Theta, jax.Array, jax.Array]
     examples, and never above any hard constraint's exact margin there (NaN counts as -inf):
     positive only if the spec and every constraint hold on every example."""
     if problem.has_constraints and problem.values_exact is not None:
-        exact = jax.vmap(lambda th, chi: jnp.min(problem.values_exact(th, chi)),
-                         in_axes=(None, 0))
+        def combined(th: Theta, chi: jax.Array) -> jax.Array:
+            v = problem.values_exact(th, chi)
+            margin = jnp.min(v[1:])  # a constraint holds at margin >= 0 (the spec needs > 0)
+            return jnp.where(margin >= 0, v[0], jnp.minimum(v[0], margin))
+
+        exact = jax.vmap(combined, in_axes=(None, 0))
     else:
         exact = jax.vmap(problem.rho_exact, in_axes=(None, 0))
 
@@ -334,10 +338,24 @@ def search_start(
     thetas: list[Theta] = [local.theta]
     results: list[ThetaResult | None] = [local if same else None]
 
+    # The mixed-integer seed first, where it applies: it is global over the disjuncts and
+    # cheap on the small linear problems where the local optimum fails; the multi-start
+    # batch then runs only if the seed did not already satisfy every example.
+    mip_report = None
+    if settings.mip_seed == "on" or (settings.mip_seed == "auto" and local_rho <= 0):
+        mip_report, candidate = _mip_seed(problem, settings, theta0, examples, mask,
+                                          optimizer, score, seed)
+        if candidate is not None:
+            theta_mip, result_mip, rho_mip = candidate
+            scores.append(StartScore(len(scores), "mip", rho_mip))
+            thetas.append(theta_mip)
+            results.append(result_mip)
+
     # Without continuation the initial design's batch run would repeat "local" exactly, so
     # the batch holds only the drawn starts.
     size = int(settings.starts) - (0 if settings.continuation else 1)
-    ran = size > 0
+    solved = max(sc.rho for sc in scores) > 0
+    ran = size > 0 and (settings.mode == "always" or not solved)
     if ran:
         rng = np.random.default_rng([int(seed), 0x5EA4C])
         drawn, kinds = draw_starts(problem.design, theta0, size, rng,
@@ -350,17 +368,6 @@ def search_start(
             scores.append(StartScore(len(scores), kind, _finite_or_minus_inf(batch_rho[i])))
             thetas.append({k: v[i] for k, v in final.items()})
             results.append(None)
-
-    mip_report = None
-    best_so_far = max(s.rho for s in scores)
-    if settings.mip_seed == "on" or (settings.mip_seed == "auto" and best_so_far <= 0):
-        mip_report, candidate = _mip_seed(problem, settings, theta0, examples, mask,
-                                          optimizer, score, seed)
-        if candidate is not None:
-            theta_mip, result_mip, rho_mip = candidate
-            scores.append(StartScore(len(scores), "mip", rho_mip))
-            thetas.append(theta_mip)
-            results.append(result_mip)
 
     rhos = np.asarray([s.rho for s in scores])
     winner = int(np.argmax(rhos))  # the first of equals: the local optimum wins ties
@@ -400,7 +407,12 @@ def _mip_seed(
         # a seed: quadratic costs are left to the optimiser that polishes it
         check_encodable(mission, ignore_quadratic=True)
         solved = solve_mip(mission, problem.chi.nominal[None], time_limit=settings.mip_time_limit,
-                           facets=settings.mip_facets, seed=seed, ignore_quadratic=True)
+                           facets=settings.mip_facets, seed=seed, ignore_quadratic=True,
+                           surrogates=True, relative_gap=0.1,  # a seed needs no proof
+                           # inside the constraints by the soft margin's largest error, so
+                           # the polishing optimiser's penalty does not push the seed away
+                           constraint_slack=math.log(2 * (mission.steps + 1))
+                           / settings.smoothing)
     except SpecError as err:
         return skipped(f"the spec or design is not MIP-encodable: {err.message}")
     report = solved.report

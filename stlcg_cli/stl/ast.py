@@ -114,12 +114,19 @@ class Constant:
 
 @dataclass(frozen=True)
 class Predicate:
-    """`left rel right` with rel one of < <= > >=."""
+    """`left rel right` with rel one of < <= > >= ==.
+
+    ``surrogate``, when set (region tests), is a piecewise-affine expression with the same
+    sign as ``left`` that a mixed-integer encoding may use in its place: it equals ``left``
+    where the region test holds, and only errs on the side of the test's robustness that the
+    encoding's seed does not rely on (see ``regions``). Every exact semantics ignores it.
+    """
 
     left: Expr
     rel: str
     right: Expr
     span: Span | None = _NO_SPAN
+    surrogate: Expr | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)

@@ -160,9 +160,12 @@ class _Expander:
                 node.name_span,
             )
         span = node.span
-        distance = self.regions[name].signed_distance(span)
+        region = self.regions[name]
+        distance = region.signed_distance(span)
+        surrogate = (region.affine_surrogate(span) if hasattr(region, "affine_surrogate")
+                     else None)
         rel = ">=" if node.inside else "<="
-        return ast.Predicate(distance, rel, ast.Number(0.0, span), span)
+        return ast.Predicate(distance, rel, ast.Number(0.0, span), span, surrogate)
 
     # ------------------------------------------------------------------ quantifiers
     def quantifier(self, node: ast.Quantifier, env: Mapping[str, GroupItem]) -> ast.Formula:

@@ -77,6 +77,18 @@ class BoxRegion:
         )
         return ast.BinaryOp("-", inner, outer, span)
 
+    def affine_surrogate(self, span: ast.Span | None = None) -> ast.Expr:
+        """min over the faces of the face margin: the signed distance inside the box, and
+        -(the largest per-axis excess) outside it, which is >= -(the Euclidean distance).
+        So ``outside()`` through it never over-states robustness; ``inside()`` may only
+        where it fails anyway. A min of affine terms: no binaries in a MILP."""
+        margins: list[ast.Expr] = []
+        for name, lo, hi in self.bounds:
+            p = ast.Name(name, span)
+            margins += [ast.BinaryOp("-", p, _num(lo, span), span),
+                        ast.BinaryOp("-", _num(hi, span), p, span)]
+        return ast.Call("min", tuple(margins), span)
+
 
 @dataclass(frozen=True)
 class BallRegion:
@@ -188,6 +200,19 @@ class PolygonRegion:
         inner = ast.Call("max", (ast.Call("min", tuple(margins), span), _num(0.0, span)), span)
         twice = ast.BinaryOp("*", _num(2.0, span), inner, span)
         return ast.BinaryOp("-", twice, ast.Call("min", tuple(segments), span), span)
+
+    def affine_surrogate(self, span: ast.Span | None = None) -> ast.Expr:
+        """min over the edges of the edge's half-plane distance: the signed distance inside,
+        and >= -(the Euclidean distance) outside (as for a box)."""
+        x, y = self.over
+        verts = self.counterclockwise()
+        margins: list[ast.Expr] = []
+        for j, (ax, ay) in enumerate(verts):
+            bx, by = verts[(j + 1) % len(verts)]
+            length = math.hypot(bx - ax, by - ay)
+            nx, ny = (by - ay) / length, -(bx - ax) / length
+            margins.append(_affine(nx * ax + ny * ay, [(x, -nx), (y, -ny)], span))
+        return ast.Call("min", tuple(margins), span)
 
 
 Region = BoxRegion | BallRegion | HalfspaceRegion | PolygonRegion
