@@ -13,7 +13,8 @@ from .exits import handle_errors
 
 @handle_errors
 def bench(
-    missions: Annotated[list[Path], typer.Argument(metavar="MISSION...", help="Mission files.")],
+    missions: Annotated[list[Path], typer.Argument(metavar="MISSION...", help="Mission files, "
+                        "or folders of them (e.g. specs/benchmarks, the planning suite).")],
     methods: Annotated[str, typer.Option(help="Comma-separated: cg, dr32, dr64, nominal, "
                        "mip.")]
     = "cg,dr32,dr64,nominal",
@@ -50,6 +51,11 @@ def bench(
     check_count("workers", workers, option="--workers")
     method_list = parse_methods(methods)
     seed_list = parse_seeds(seeds)
+    # a folder stands for the mission files in it (a suite such as specs/benchmarks)
+    missions = [m for path in missions
+                for m in (sorted(path.glob("*.y*ml")) if path.is_dir() else [path])]
+    if not missions:
+        raise SpecError("no mission files (*.yaml) in the given folders")
     for path in missions:
         load_mission(path)  # validate every mission before any trial runs
     limits = list(mip_time_limit or [])
