@@ -20,6 +20,7 @@ from ..mission.model import Mission
 from ..mission.simulate import rollout_fn
 from ..mission.spaces import Theta, exogenous_space
 from ..planning.problem import corners
+from . import compiling
 from .exprbounds import Affine
 
 #: Relative margin on every affine column (covers rounding in the rollout and in Phi).
@@ -70,9 +71,9 @@ class AffineFitter:
         def base(theta: Theta, chi: jax.Array) -> jax.Array:
             return rollout(theta, chi).table[:, :n_base]
 
-        self._base = jax.jit(base)
-        self._jacobian = jax.jit(jax.jacfwd(base, argnums=1))
-        self._many = jax.jit(jax.vmap(base, in_axes=(None, 0)))
+        self._base = compiling.jit(base)
+        self._jacobian = compiling.jit(jax.jacfwd(base, argnums=1))
+        self._many = compiling.jit(jax.vmap(base, in_axes=(None, 0)))
 
     def __call__(self, theta: Theta, *, seed: int = 0) -> AffineLoop | None:
         """The affine loop of this theta over the chi box, or None if the fit fails."""

@@ -27,6 +27,7 @@ from ..mission.simulate import actuator_bounds
 from ..mission.spaces import Theta, exogenous_space
 from ..stl import ast
 from ..stl.printer import format_formula
+from . import compiling
 from . import inclusion as iv
 from .affine import AffineFitter, structurally_affine
 from .exprbounds import ExpressionBounder, to_pair
@@ -237,7 +238,7 @@ class BoxBounder:
     def limiting(self, engine: str, data: Any, lo: np.ndarray, hi: np.ndarray) -> Limiting:
         """Which predicate, at which step, sets the lower bound on this box."""
         if engine not in self._explain:
-            self._explain[engine] = jax.jit(
+            self._explain[engine] = compiling.jit(
                 lambda d, c, r: self._explain_box(engine, d, c, r)
             )
         g_lo, g_hi, named = self._explain[engine](data, *box_centre_radius(lo, hi))

@@ -33,6 +33,7 @@ from ..mission.model import Mission
 from ..mission.spaces import Theta
 from ..planning.falsify import Falsifier, FalsifySettings
 from ..planning.problem import corners, make_problem, sample_uniform
+from . import compiling
 from .boxbounds import BoxBounder, Limiting, box_centre_radius
 
 CERTIFIED = "certified"
@@ -143,7 +144,7 @@ class _Program:
     def __init__(self, mission: Mission, smoothing: float) -> None:
         self.bounder = BoxBounder(mission)
         self.problem = make_problem(mission, smoothing)
-        self.exact = jax.jit(jax.vmap(self.problem.values_exact, in_axes=(None, 0)))
+        self.exact = compiling.jit(jax.vmap(self.problem.values_exact, in_axes=(None, 0)))
         self._batched: dict[str, Callable] = {}
         self._falsifier: Falsifier | None = None
 
@@ -160,7 +161,7 @@ class _Program:
                 rho_c = problem.values_exact(theta, centre)[target]
                 return value, score, jnp.where(jnp.isnan(rho_c), -jnp.inf, rho_c)
 
-            self._batched[engine] = jax.jit(jax.vmap(one, in_axes=(None, None, 0, 0, None)))
+            self._batched[engine] = compiling.jit(jax.vmap(one, in_axes=(None, None, 0, 0, None)))
         return self._batched[engine]
 
     def falsifier(self) -> Falsifier:
