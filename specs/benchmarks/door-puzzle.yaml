@@ -57,4 +57,7 @@ cost:
   state_weights: {vx: 1.0e-4, vy: 1.0e-4}
   input_weights: {ux: 1.0e-4, uy: 1.0e-4}
 
-planner: {method: cg, smoothing: 100}
+# The door puzzle is the hardest combinatorial problem of the suite: HiGHS needs about 75 s to
+# find a nominal plan that satisfies it (optimum 0.40), so the mixed-integer seed gets 120 s
+# here instead of the default 15 s.
+planner: {method: cg, smoothing: 100, mip_seed_time_limit: 120}
