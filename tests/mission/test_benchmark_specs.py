@@ -26,6 +26,7 @@ EXPECTED = {
     "door-puzzle.yaml": ("double-integrator-2d", 25, 10, 4, (6.0, 1.0)),
     "stepping-stones.yaml": ("double-integrator-2d", 15, 15, 4, (2.0, 1.3)),
     "unicycle-reach-avoid.yaml": ("dubins", 15, 2, 2, (1.0, 2.0)),
+    "patrol.yaml": ("double-integrator-2d", 26, 3, 4, (2.0, 5.0)),
 }
 
 
