@@ -126,7 +126,7 @@ def solve_mip(
     feasibility_tolerance: float | None = None,
     ignore_quadratic: bool = False,
     surrogates: bool = False,
-    constraint_slack: float = CONSTRAINT_SLACK,
+    constraint_slack: float | np.ndarray = CONSTRAINT_SLACK,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
@@ -134,7 +134,8 @@ def solve_mip(
     (its margin's encoded lower bound is >= 0, so the true margin is too). ``surrogates``
     encodes region tests by their piecewise-affine surrogates (a seed for another optimiser:
     the claimed robustness is then not a bound of the exact one). Hard constraints are kept
-    ``constraint_slack`` inside their bounds."""
+    ``constraint_slack`` inside their bounds: one number, or one per constraint and step,
+    shape (n_constraints, steps + 1)."""
     check_encodable(mission, ignore_quadratic=ignore_quadratic)
     build_start = time.perf_counter()
     K = fixed_gain(mission, gain)
@@ -193,11 +194,12 @@ class _Builder:
         facets: int,
         *,
         surrogates: bool = False,
-        slack: float = CONSTRAINT_SLACK,
+        slack: float | np.ndarray = CONSTRAINT_SLACK,
     ) -> None:
         self.mission = mission
         self.surrogates = surrogates
-        self.slack = float(slack)
+        n_c, n = len(mission.constraints), mission.steps + 1
+        self.slack = np.broadcast_to(np.asarray(slack, float), (n_c, n))
         self.K = K
         self.facets = facets
         self.milp = Milp()
@@ -327,7 +329,7 @@ class _Builder:
     def _constrain(self, encoder: StlEncoder) -> None:
         """Rows that keep every hard constraint's margin >= 0 at every step of its window."""
         milp = self.milp
-        for c in self.mission.constraints.values():
+        for ci, c in enumerate(self.mission.constraints.values()):
             sides = [(">=", c.lo), ("<=", c.hi)]
             for rel, bound in sides:
                 if bound is None:
@@ -344,7 +346,7 @@ class _Builder:
                                             "whatever the plan")
                         continue
                     for item in value:  # strictly inside, by more than HiGHS's tolerance
-                        milp.constrain(item.expr, lo=self.slack)
+                        milp.constrain(item.expr, lo=float(self.slack[ci, k]))
 
     def _cell(self, j: int) -> Bounded | float:
         lo, hi = self.milp.lower[j], self.milp.upper[j]

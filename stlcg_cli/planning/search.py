@@ -409,10 +409,7 @@ def _mip_seed(
         solved = solve_mip(mission, problem.chi.nominal[None], time_limit=settings.mip_time_limit,
                            facets=settings.mip_facets, seed=seed, ignore_quadratic=True,
                            surrogates=True, relative_gap=0.1,  # a seed needs no proof
-                           # inside the constraints by the soft margin's largest error, so
-                           # the polishing optimiser's penalty does not push the seed away
-                           constraint_slack=math.log(2 * (mission.steps + 1))
-                           / settings.smoothing)
+                           constraint_slack=_seed_slack(problem, theta0, settings))
     except SpecError as err:
         return skipped(f"the spec or design is not MIP-encodable: {err.message}")
     report = solved.report
@@ -430,6 +427,27 @@ def _mip_seed(
     if polished_rho >= raw_rho:
         return out, (polished.theta, polished, polished_rho)
     return out, (raw, None, raw_rho)
+
+
+def _seed_slack(problem: Problem, theta0: Theta, settings: SearchSettings) -> np.ndarray:
+    """(n_constraints, N): how far inside its bounds the nominal MILP keeps each hard
+    constraint at each step. The sum of the soft margin's largest error (so the polishing
+    optimiser's penalty does not push the seed away) and the most the exogenous box can move
+    the margin, |d margin / d chi| . half-width at the nominal chi (exact for the affine
+    closed loops the MILP encodes: there the derivative does not depend on the design)."""
+    mission = problem.mission
+    n = mission.steps + 1
+    soft = math.log(2 * n) / settings.smoothing
+    names = problem.constraint_names
+    if not names:
+        return np.zeros((0, n))
+    nominal = jnp.asarray(problem.chi.nominal, next(iter(theta0.values())).dtype)
+    half = 0.5 * (problem.chi.upper - problem.chi.lower)
+    if problem.chi.size == 0:
+        return np.full((len(names), n), soft)
+    jac = jax.jacfwd(problem.constraint_traces, argnums=1)(theta0, nominal)  # (n_c, N, d)
+    spread = np.asarray(jnp.where(jnp.isfinite(jac), jnp.abs(jac), 0.0)) @ half
+    return soft + spread
 
 
 def _finite_or_minus_inf(value: object) -> float:
