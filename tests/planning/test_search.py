@@ -96,7 +96,8 @@ def moat():
 @pytest.fixture(scope="module")
 def moat_plans(moat):
     off = plan(moat, settings_for(moat, {"search": "off", **FAST}), 0)
-    auto = plan(moat, settings_for(moat, FAST), 0)
+    # the multi-start batch on its own: the MIP seed (tried first by default) is off here
+    auto = plan(moat, settings_for(moat, {"mip_seed": "off", **FAST}), 0)
     return off, auto
 
 
@@ -132,10 +133,14 @@ def problem_rollout_end(mission, theta):
 def test_local_cg_fails_keys_before_doors_and_the_search_succeeds():
     mission = parse_mission(KEYS, "keys.yaml")
     off = plan(mission, settings_for(mission, {"search": "off", **FAST}), 0)
-    auto = plan(mission, settings_for(mission, FAST), 0)
+    batch = plan(mission, settings_for(mission, {"mip_seed": "off", **FAST}), 0)
     assert off.worst.rho < 0 and off.status == "not-robust"
+    assert batch.worst.rho > 0 and batch.status == "robust"
+    assert batch.search.ran and batch.search.best.kind != "local"
+    # the defaults: the MIP seed (where HiGHS is installed) or the batch, whichever wins
+    auto = plan(mission, settings_for(mission, FAST), 0)
     assert auto.worst.rho > 0 and auto.status == "robust"
-    assert auto.search.ran and auto.search.best.kind != "local"
+    assert auto.search.best.kind != "local"
 
 
 def test_the_plan_file_records_the_search(moat_plans):
