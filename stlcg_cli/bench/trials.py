@@ -103,7 +103,7 @@ def trial_identity(trial: Trial) -> dict[str, Any]:
 
 def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     """Plan one trial, judge it with the default falsifier and its own seed; one row."""
-    from ..cli.jaxsetup import init_jax
+    from .._jax import init_jax
 
     init_jax(x64=True)
     import numpy as np

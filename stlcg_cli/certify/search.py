@@ -29,15 +29,18 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import SpecError
+from ..limits import check_count
 from ..mission.model import Mission
 from ..mission.spaces import Theta
 from ..planning.falsify import Falsifier, FalsifySettings
 from ..planning.problem import corners, make_problem, sample_uniform
+from ..verdicts import Verdict
 from .boxbounds import BoxBounder, Limiting, box_centre_radius
 
-CERTIFIED = "certified"
-VIOLATED = "violated"
-INCONCLUSIVE = "inconclusive"
+CERTIFIED = Verdict.CERTIFIED
+VIOLATED = Verdict.VIOLATED
+INCONCLUSIVE = Verdict.INCONCLUSIVE
 
 #: Children bounded per vmapped call (half as many boxes are split per round).
 BATCH = 64
@@ -50,7 +53,7 @@ class ConstraintBound:
     ``violated`` when upper < 0 (it fails at ``upper_chi``)."""
 
     name: str
-    verdict: str
+    verdict: Verdict
     lower: float
     upper: float
     upper_chi: np.ndarray
@@ -69,7 +72,7 @@ class CertifyResult:
     is; ``spec_verdict`` is the spec's alone and ``constraints`` each constraint's.
     """
 
-    verdict: str  # certified | violated | inconclusive
+    verdict: Verdict  # certified | violated | inconclusive
     lower: float
     upper: float
     boxes: int  # boxes bounded (the root included)
@@ -81,7 +84,7 @@ class CertifyResult:
     upper_chi: np.ndarray
     limiting: Limiting
     names: tuple[str, ...]  # chi component names
-    spec_verdict: str = ""
+    spec_verdict: Verdict | None = None  # None: not recorded (then ``verdict`` is the spec's)
     constraints: tuple[ConstraintBound, ...] = ()
 
     @property
@@ -94,12 +97,23 @@ class CertifyResult:
         chi of a violated constraint."""
         if self.verdict != VIOLATED:
             return None
-        if self.spec_verdict in ("", VIOLATED):
+        if self.spec_verdict in (None, VIOLATED):
             return self.upper_chi
         return next(c.upper_chi for c in self.constraints if c.verdict == VIOLATED)
 
 
-def _verdict(lower: float, upper: float, strict: bool = True) -> str | None:
+def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
+    """SpecError for a budget that makes no sense (the option names are the CLI's)."""
+    if max_boxes < 1:
+        raise SpecError(f"--max-boxes must be at least 1, got {max_boxes}")
+    check_count("max_boxes", max_boxes, option="--max-boxes")
+    if not (tolerance >= 0 and math.isfinite(tolerance)):
+        raise SpecError(f"--tolerance must be a non-negative number, got {tolerance}")
+    if not (time_limit > 0 and math.isfinite(time_limit)):
+        raise SpecError(f"--time-limit must be a positive number of seconds, got {time_limit}")
+
+
+def _verdict(lower: float, upper: float, strict: bool = True) -> Verdict | None:
     """The spec (strict) holds when its robustness is > 0; a constraint when its margin >= 0."""
     if lower > 0 or (not strict and lower >= 0):
         return CERTIFIED
@@ -108,7 +122,7 @@ def _verdict(lower: float, upper: float, strict: bool = True) -> str | None:
     return None
 
 
-def combine_verdicts(verdicts: list[str]) -> str:
+def combine_verdicts(verdicts: list[Verdict]) -> Verdict:
     """certified if all are, violated if any is, else inconclusive."""
     if any(v == VIOLATED for v in verdicts):
         return VIOLATED

@@ -15,9 +15,9 @@ import typer
 from ..errors import SpecError
 from ..stl.analysis import future_horizon, past_horizon, signal_names
 from ..stl.printer import format_formula, format_number
+from ._common import load_spec
 from .ci import GithubOption, JunitOption, Reporter
 from .exits import BAD_INPUT, OK, debug_enabled, handle_errors
-from .specs import load_spec
 
 MISSION_SUFFIXES = (".yaml", ".yml")
 CLASSNAME = "stlplan.check"

@@ -18,8 +18,8 @@ from ..stl import ast
 from ..stl.analysis import signal_names
 from ..stl.printer import format_formula, format_number
 from ..traces import load_trace_csv
+from ._common import load_spec, warn_traps
 from .exits import OK, VIOLATED, handle_errors
-from .specs import load_spec, warn_traps
 
 
 class At(str, Enum):
@@ -151,7 +151,7 @@ def _smooth_robustness(
     source: str | None,
 ) -> tuple[np.ndarray, list[tuple[str, float]]]:
     """The smooth robustness trace and each top-level sub-formula's value at t = 0 (JAX)."""
-    from .jaxsetup import init_jax
+    from .._jax import init_jax
 
     init_jax(x64=True)
     from ..stl.compile import compile_formula, robustness

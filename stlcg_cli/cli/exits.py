@@ -13,6 +13,7 @@ from typing import Any, TypeVar
 import typer
 
 from ..errors import SpecError
+from ..verdicts import PlanStatus, Verdict
 
 OK = 0  #: success; the spec is satisfied
 VIOLATED = 1  #: the spec is violated, or a counterexample was found
@@ -22,6 +23,28 @@ INCONCLUSIVE = 4  #: certification ran out of budget before proving or refuting 
 INTERRUPTED = 130  #: SIGINT (Ctrl-C): 128 + 2, the shell convention
 TERMINATED = 143  #: SIGTERM: 128 + 15
 BROKEN_PIPE = 141  #: stdout closed by the reader (``| head``): 128 + SIGPIPE, silently
+
+
+#: The exit code of every verdict and plan status (the one mapping; commands look it up).
+EXIT_CODES: dict[Verdict | PlanStatus, int] = {
+    Verdict.SATISFIED: OK,
+    Verdict.CERTIFIED: OK,
+    Verdict.VIOLATED: VIOLATED,
+    Verdict.INCONCLUSIVE: INCONCLUSIVE,
+    PlanStatus.ROBUST: OK,
+    PlanStatus.NOT_ROBUST: VIOLATED,
+    PlanStatus.FAILED: FAILURE,
+}
+
+
+def exit_code(answer: Verdict | PlanStatus) -> int:
+    """The process exit code for a command whose result is ``answer``."""
+    return EXIT_CODES[answer]
+
+
+def exit_with(answer: Verdict | PlanStatus) -> typer.Exit:
+    """The Exit to raise for ``answer``."""
+    return typer.Exit(exit_code(answer))
 
 
 class Terminated(BaseException):

@@ -9,7 +9,8 @@ from typing import Annotated
 
 import typer
 
-from .exits import FAILURE, INTERRUPTED, OK, TERMINATED, VIOLATED, Terminated, fail, handle_errors
+from ._common import constraint_lines
+from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
 
 
 class Method(str, Enum):
@@ -74,9 +75,9 @@ def plan(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
     """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not."""
+    from .._jax import init_jax
     from ..io import check_output, safe_file_name
     from ..mission.loader import load_mission
-    from .jaxsetup import init_jax
 
     mission = load_mission(mission_file)
     if seed is not None and seed < 0:
@@ -88,7 +89,7 @@ def plan(
     from ..planning.planfile import plan_document, write_plan
     from ..planning.planner import plan as run_plan
     from ..planning.planner import settings_for
-    from .progress import round_progress
+    from ._common import round_progress
 
     settings = settings_for(mission, {
         "method": method.value if method else None,
@@ -156,23 +157,7 @@ def plan(
     notes = result.notes if result.mip is None else result.notes[1:]
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
-    if result.status == "failed":
-        raise typer.Exit(FAILURE)
-    raise typer.Exit(OK if result.succeeded else VIOLATED)
-
-
-def constraint_lines(constraints: dict) -> list[str]:
-    """One line per hard constraint: its worst margin, where, and whether it held."""
-    lines = []
-    for name, c in constraints.items():
-        margin = c["worst_margin"]
-        shown = "n/a" if margin is None else f"{margin:.6g}"
-        verdict = "holds" if c["satisfied"] else "VIOLATED"
-        chi = ", ".join(f"{k}={v:.6g}" for k, v in list(c["chi"].items())[:6])
-        at = f" at {chi}" if chi else ""
-        lines.append(f"  constraint {name} ({c['expr']}): worst margin {shown} ({verdict}), "
-                     f"t = {c['time']:g} s{at}")
-    return lines
+    raise exit_with(result.status)
 
 
 def _mip_inputs(mission, method: str, gain_from: Path | None, chi_file: Path | None):
@@ -188,7 +173,7 @@ def _mip_inputs(mission, method: str, gain_from: Path | None, chi_file: Path | N
     examples = gain = None
     if chi_file is not None:
         from ..mission.spaces import chi_from_values, exogenous_space
-        from .simulate_cmd import read_chi_file
+        from ._common import read_chi_file
 
         space = exogenous_space(mission)
         rows = read_chi_file(chi_file)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from pathlib import Path
 from typing import Annotated
@@ -13,42 +12,8 @@ import numpy as np
 import typer
 
 from ..errors import SpecError
+from ._common import parse_assignments, read_chi_file
 from .exits import OK, VIOLATED, handle_errors
-
-
-def parse_assignments(items: list[str]) -> dict[str, float]:
-    """``NAME=VALUE`` strings to a dict; SpecError for malformed ones."""
-    out: dict[str, float] = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip():
-            raise SpecError(f"--chi expects NAME=VALUE, got {item!r}")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise SpecError(f"--chi {item!r}: {value!r} is not a number") from None
-        if not math.isfinite(out[name.strip()]):
-            raise SpecError(f"--chi {item!r}: the value must be finite")
-    return out
-
-
-def read_chi_file(path: Path) -> list[dict[str, object]]:
-    """A JSON list of objects mapping exogenous names to values."""
-    from ..io import read_text_file
-
-    text = read_text_file(path, "chi file")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
-    if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
-        raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "
-                        '[{"px": 11.0, "vy": -0.5}]')
-    from ..limits import CHI_ROWS
-
-    if len(data) > CHI_ROWS:
-        raise SpecError(f"{path}: {len(data):,} chi, above the limit of {CHI_ROWS:,}")
-    return data
 
 
 @handle_errors
@@ -69,9 +34,9 @@ def simulate(
 
     Exit 0 if every simulated chi satisfies the spec and every hard constraint, 1 otherwise.
     """
+    from .._jax import init_jax
     from ..mission.loader import load_mission
     from ..mission.spaces import chi_from_values, exogenous_space
-    from .jaxsetup import init_jax
 
     if output is not None:
         from ..io import check_output

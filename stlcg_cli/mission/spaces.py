@@ -7,6 +7,7 @@ disturbance, T x n_w numbers in time-major order. Each has box bounds.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import jax
@@ -17,6 +18,11 @@ from ..errors import SpecError, did_you_mean
 from .model import Mission, knot_count
 
 Theta = dict[str, jax.Array]
+
+
+def theta_arrays(theta: Mapping[str, object]) -> Theta:
+    """A design as float64 JAX arrays (from a plan file's lists, NumPy arrays or scalars)."""
+    return {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from ..limits import check_count
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
+from ..verdicts import PlanStatus
 from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
@@ -182,7 +183,7 @@ class PlanResult:
     compile_seconds: float
     optimise_seconds: float
     total_seconds: float
-    status: str  # "robust" (worst case found satisfies the spec) | "not-robust" | "failed"
+    status: PlanStatus  # robust (the worst case found satisfies the spec) | not-robust | failed
     notes: list[str] = field(default_factory=list)
     mip: MipReport | None = None  # the mixed-integer solve, for method mip
     #: The cost terms at the nominal chi: effort (N s), and the weighted effort, state, input,
@@ -192,7 +193,7 @@ class PlanResult:
 
     @property
     def succeeded(self) -> bool:
-        return self.status == "robust"
+        return self.status == PlanStatus.ROBUST
 
 
 ProgressFn = Callable[[Round], None]
@@ -315,10 +316,10 @@ def plan(
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
-        status = "failed"
+        status = PlanStatus.FAILED
         notes.append("the plan has non-finite values")
     else:
-        status = "robust" if worst.robust else "not-robust"
+        status = PlanStatus.ROBUST if worst.robust else PlanStatus.NOT_ROBUST
     notes.extend(constraint_notes(worst, mission.dt))
     return PlanResult(
         mission=mission,
@@ -408,9 +409,9 @@ def _plan_mip(
     if not report.has_solution:
         notes.append("mip: the solver found no solution; the plan file holds the initial "
                      "design")
-        status = "failed"
+        status = PlanStatus.FAILED
     else:
-        status = "robust" if worst.rho > 0 else "not-robust"
+        status = PlanStatus.ROBUST if worst.rho > 0 else PlanStatus.NOT_ROBUST
     return PlanResult(
         mission=mission,
         settings=settings,

@@ -1,4 +1,8 @@
-"""JAX settings for CLI processes: persistent compilation cache and precision."""
+"""JAX process settings: float64 and the persistent compilation cache.
+
+The CLI (and the benchmark runner, whose trials are CLI-like processes) call :func:`init_jax`
+once per process; library callers keep JAX's defaults unless they call it themselves.
+"""
 
 from __future__ import annotations
 
