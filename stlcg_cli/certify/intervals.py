@@ -5,7 +5,7 @@ operator is monotone non-decreasing in each operand (negation is decreasing). So
 predicate trace lies between a lower and an upper trace, evaluating the tree on the lower
 traces (swapped under each negation) gives a lower bound on the robustness trace, and on the
 upper traces an upper bound. The temporal operators are the compiler's own exact reductions
-(``stl.compile._Compiler``: windows and the until clamp chain), applied to each bound trace.
+(``stl.compile.exact_operators``: windows and the until clamp chain), applied to each bound trace.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import jax.numpy as jnp
 
 from ..errors import SpecError
 from ..stl import ast
-from ..stl.compile import _EXACT, _Compiler
+from ..stl.compile import exact_operators
 from .inclusion import Pair
 
 #: (P_lo, P_hi), each (n_predicates, N), to the (lo, hi) robustness traces, each (N,).
@@ -53,7 +53,7 @@ def formula_bounds(
     Row i of the tables bounds ``predicates[i]``'s margin (e1 - e2 for >=, e2 - e1 for <=).
     """
     index = {p: i for i, p in enumerate(predicates)}
-    comp = _Compiler(_EXACT, {}, dt, text, source)
+    comp = exact_operators(dt, text=text, source=source)
 
     def monotone(fn: Callable[..., jax.Array], parts: Sequence[BoundsFn]) -> BoundsFn:
         def out(P_lo: jax.Array, P_hi: jax.Array) -> Pair:
@@ -86,7 +86,7 @@ def formula_bounds(
             return negate
         if isinstance(node, (ast.And, ast.Or)):
             parts = [build(op) for op in node.operands]
-            reduce = _EXACT.minimum if isinstance(node, ast.And) else _EXACT.maximum
+            reduce = comp.minimum if isinstance(node, ast.And) else comp.maximum
             return monotone(lambda *xs: reduce(list(xs)), parts)
         if isinstance(node, ast.Implies):
             return build(ast.Or((ast.Not(node.left), node.right)))
@@ -104,9 +104,9 @@ def formula_bounds(
             steps = comp.steps(node.interval)
             parts = [build(node.left), build(node.right)]
             if isinstance(node, ast.Release):
-                return monotone(lambda a, b: -comp.until(-a, -b, steps, future=True), parts)
+                return monotone(lambda a, b: -comp.until(-a, -b, steps, True), parts)
             future = isinstance(node, ast.Until)
-            return monotone(lambda a, b: comp.until(a, b, steps, future=future), parts)
+            return monotone(lambda a, b: comp.until(a, b, steps, future), parts)
         raise TypeError(f"not a formula node: {node!r}")
 
     return build(formula)

@@ -10,12 +10,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from functools import lru_cache
-from typing import NamedTuple
+from typing import Literal, NamedTuple, overload
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..arrays import FloatArray
 from ..errors import SpecError
 from . import ast
 from .analysis import Steps, interval_steps, signal_names
@@ -300,6 +301,26 @@ class _Compiler:
         return value
 
 
+class ExactOperators(NamedTuple):
+    """The exact semantics' whole-trace operators, for semantics built on top of them (the
+    certifier evaluates them on lower and upper bound traces)."""
+
+    steps: Callable[[ast.Interval], Steps]  # an interval in seconds -> sample offsets
+    window: Callable[[jax.Array, Steps, bool], jax.Array]  # max over a (future?) window
+    until: Callable[[jax.Array, jax.Array, Steps, bool], jax.Array]  # phi U psi / phi S psi
+    minimum: Callable[[Sequence[jax.Array]], jax.Array]
+    maximum: Callable[[Sequence[jax.Array]], jax.Array]
+
+
+def exact_operators(
+    dt: float, *, text: str | None = None, source: str | None = None
+) -> ExactOperators:
+    """The exact semantics' operators for traces sampled every ``dt`` seconds (``text`` and
+    ``source`` locate interval errors)."""
+    comp = _Compiler(_EXACT, {}, dt, text, source)
+    return ExactOperators(comp.steps, comp.window, comp.until, _EXACT.minimum, _EXACT.maximum)
+
+
 def _default_dtype() -> jnp.dtype:
     return jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
 
@@ -318,6 +339,33 @@ def signal_table(
     return jnp.asarray(stack_signals(signals, names), dtype or _default_dtype())
 
 
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: Literal["start"] = "start",
+) -> float: ...
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: Literal["all"],
+) -> FloatArray: ...
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: str,
+) -> float | FloatArray: ...
 def robustness(
     formula: ast.Formula | str,
     signals: Mapping[str, object],
@@ -325,7 +373,7 @@ def robustness(
     *,
     smoothing: float | None = None,
     at: str = "start",
-) -> float | np.ndarray:
+) -> float | FloatArray:
     """Robustness of ``formula`` on a trace of named signals sampled every ``dt`` seconds.
 
     Returns a float at t = 0 (``at="start"``) or the robustness trace as a NumPy array

@@ -9,14 +9,41 @@ converted with ``np.asarray``); inside ``jax.jit`` or ``jax.grad`` use ``compile
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Literal, overload
 
-import numpy as np
-
+from ..arrays import FloatArray
 from . import ast
 from .numpy_eval import robustness_trace
 from .parser import parse_formula
 
 
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: Literal["start"] = "start",
+) -> float: ...
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: Literal["all"],
+) -> FloatArray: ...
+@overload
+def robustness(
+    formula: ast.Formula | str,
+    signals: Mapping[str, object],
+    dt: float,
+    *,
+    smoothing: float | None = None,
+    at: str,
+) -> float | FloatArray: ...
 def robustness(
     formula: ast.Formula | str,
     signals: Mapping[str, object],
@@ -24,7 +51,7 @@ def robustness(
     *,
     smoothing: float | None = None,
     at: str = "start",
-) -> float | np.ndarray:
+) -> float | FloatArray:
     """Robustness of ``formula`` on a trace of named signals sampled every ``dt`` seconds.
 
     Returns a float at t = 0 (``at="start"``) or the robustness trace as a NumPy array

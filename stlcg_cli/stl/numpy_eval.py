@@ -31,7 +31,8 @@ from . import ast
 from .analysis import Steps, interval_steps, signal_names
 from .relations import margin_of
 
-Elems = tuple[np.ndarray, ...]
+#: Elements of a window reduction on NumPy arrays (``reductions.Elems`` is the JAX one).
+NpElems = tuple[np.ndarray, ...]
 
 
 # ----------------------------------------------------------------------------- signals
@@ -75,7 +76,7 @@ class Monoid(NamedTuple):
     """An associative combine on tuples of arrays, its identity, and (for a single array
     combined by a NumPy ufunc) that ufunc, whose ``accumulate`` gives the cumulative combine."""
 
-    combine: Callable[[Elems, Elems], Elems]
+    combine: Callable[[NpElems, NpElems], NpElems]
     identity: tuple[float, ...]
     ufunc: np.ufunc | None = None
 
@@ -89,7 +90,7 @@ def _clip(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.minimum(hi, np.maximum(lo, x))
 
 
-def _clamp_combine(a: Elems, b: Elems) -> Elems:
+def _clamp_combine(a: NpElems, b: NpElems) -> NpElems:
     """(clamp_a o clamp_b): clamp x to [b.lo, b.hi], then to [a.lo, a.hi]."""
     a_lo, a_hi = a
     b_lo, b_hi = b
@@ -100,7 +101,7 @@ def _clamp_combine(a: Elems, b: Elems) -> Elems:
 CLAMP = Monoid(_clamp_combine, (-np.inf, np.inf))
 
 
-def clamp_elements(phi: np.ndarray, psi: np.ndarray) -> Elems:
+def clamp_elements(phi: np.ndarray, psi: np.ndarray) -> NpElems:
     """The until step x -> min(phi, max(psi, x)) as the clamp [min(phi, psi), phi]."""
     return np.minimum(phi, psi), phi
 
@@ -108,8 +109,8 @@ def clamp_elements(phi: np.ndarray, psi: np.ndarray) -> Elems:
 # ----------------------------------------------------------------------------- scans
 
 
-def _pairwise_prefix(elems: Elems, combine: Callable[[Elems, Elems], Elems],
-                     identity: tuple[float, ...]) -> Elems:
+def _pairwise_prefix(elems: NpElems, combine: Callable[[NpElems, NpElems], NpElems],
+                     identity: tuple[float, ...]) -> NpElems:
     """Inclusive prefix combine along the last axis: e0 o e1 o ... o ej at j.
 
     Adjacent pairs are combined, the half-length sequence is scanned recursively, and the
@@ -138,7 +139,7 @@ def _pairwise_prefix(elems: Elems, combine: Callable[[Elems, Elems], Elems],
     return tuple(out)
 
 
-def cumulative(elems: Elems, monoid: Monoid, *, reverse: bool = False) -> Elems:
+def cumulative(elems: NpElems, monoid: Monoid, *, reverse: bool = False) -> NpElems:
     """Inclusive prefix (or, with ``reverse``, suffix) combine along the last axis.
 
     prefix[..., j] = e[..., 0] o ... o e[..., j]; suffix[..., j] = e[..., j] o ... o e[..., -1].
@@ -152,14 +153,14 @@ def cumulative(elems: Elems, monoid: Monoid, *, reverse: bool = False) -> Elems:
         return _pairwise_prefix(elems, monoid.combine, monoid.identity)
 
     # a suffix combine is the prefix combine of the reversed sequence under the flipped order
-    def flipped(x: Elems, y: Elems) -> Elems:
+    def flipped(x: NpElems, y: NpElems) -> NpElems:
         return monoid.combine(y, x)
 
     backwards = tuple(e[..., ::-1] for e in elems)
     return tuple(o[..., ::-1] for o in _pairwise_prefix(backwards, flipped, monoid.identity))
 
 
-def sliding(elems: Elems, length: int | None, monoid: Monoid) -> Elems:
+def sliding(elems: NpElems, length: int | None, monoid: Monoid) -> NpElems:
     """R[s] = e[s] o e[s+1] o ... o e[min(s + length - 1, N - 1)]; ``length=None``: to N - 1."""
     n = elems[0].shape[0]
     if length is not None and length <= 1:
@@ -181,7 +182,7 @@ def sliding(elems: Elems, length: int | None, monoid: Monoid) -> Elems:
     return tuple(np.where(starts, s, j) for s, j in zip(suffix, joined))
 
 
-def _shift_clamped(elems: Elems, lo: int) -> Elems:
+def _shift_clamped(elems: NpElems, lo: int) -> NpElems:
     """out[t] = e[min(t + lo, N - 1)]: the signal is constant after its last sample."""
     if lo == 0:
         return elems
@@ -190,7 +191,7 @@ def _shift_clamped(elems: Elems, lo: int) -> Elems:
     return tuple(np.concatenate([e[lo:], np.full(lo, e[-1])]) for e in elems)
 
 
-def _shift_empty(elems: Elems, lo: int, monoid: Monoid) -> Elems:
+def _shift_empty(elems: NpElems, lo: int, monoid: Monoid) -> NpElems:
     """out[s] = e[s + lo], or the identity past the end (an empty window)."""
     if lo == 0:
         return elems
@@ -205,12 +206,12 @@ def _length(lo: int, hi: int | None) -> int | None:
     return None if hi is None else hi - lo + 1
 
 
-def future_window(elems: Elems, lo: int, hi: int | None, monoid: Monoid) -> Elems:
+def future_window(elems: NpElems, lo: int, hi: int | None, monoid: Monoid) -> NpElems:
     """out[t] = combine over the samples min(t + j, N - 1), j = lo..hi, in time order."""
     return _shift_clamped(sliding(elems, _length(lo, hi), monoid), lo)
 
 
-def past_window(elems: Elems, lo: int, hi: int | None, monoid: Monoid) -> Elems:
+def past_window(elems: NpElems, lo: int, hi: int | None, monoid: Monoid) -> NpElems:
     """out[t] = combine over samples t - j >= 0, j = lo..hi, latest first; identity if none."""
     backwards = tuple(e[::-1] for e in elems)
     out = _shift_empty(sliding(backwards, _length(lo, hi), monoid), lo, monoid)
