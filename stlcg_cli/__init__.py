@@ -1,5 +1,18 @@
 """stlplan: robust planning from Signal Temporal Logic specifications.
 
+The public API, by layer (everything else is internal and may change):
+
+- STL: ``parse_formula``, ``parse_expression``, ``format_formula``, the horizons and
+  ``signal_names``; ``robustness`` (one call) and ``compile_formula`` (a JAX function).
+- Missions and models: ``load_mission``/``parse_mission`` -> ``Mission``; ``get_model``,
+  ``model_ids``, ``Model``; ``simulate``, ``rollout_fn``, ``robustness_fn``, the spaces.
+- Planning: ``settings_for`` -> ``PlannerSettings``, ``plan`` -> ``PlanResult`` (its
+  ``status`` a ``PlanStatus``); ``write_plan``/``load_plan`` -> ``LoadedPlan``.
+- Judging a plan: ``verify_plan`` -> ``VerifyReport``, ``falsify_plan`` -> ``FalsifyReport``
+  (the ``Falsifier`` underneath), ``certify_plan`` -> ``CertifyResult``; each has a
+  ``verdict`` (a ``Verdict``) and a ``*_document`` function giving the CLI's JSON report.
+- Errors: ``SpecError`` for any bad input, with its location.
+
 The parser and analysis are plain Python; names that need JAX are imported on first use so
 that ``import stlcg_cli`` (and the CLI's ``--help``) stays fast.
 """
@@ -16,6 +29,8 @@ from .stl.analysis import smoothing_error_bound as smoothing_error_bound
 from .stl.parser import parse_expression as parse_expression
 from .stl.parser import parse_formula as parse_formula
 from .stl.printer import format_formula as format_formula
+from .verdicts import PlanStatus as PlanStatus
+from .verdicts import Verdict as Verdict
 
 __version__ = "0.1.0"
 
@@ -33,12 +48,45 @@ _LAZY = {
     "design_space": "stlcg_cli.mission.spaces",
     "chi_from_values": "stlcg_cli.mission.spaces",
     "get_model": "stlcg_cli.dynamics.registry",
+    "plan": "stlcg_cli.planning.planner",
+    "settings_for": "stlcg_cli.planning.planner",
+    "PlannerSettings": "stlcg_cli.planning.planner",
+    "PlanResult": "stlcg_cli.planning.planner",
+    "Round": "stlcg_cli.planning.planner",
+    "write_plan": "stlcg_cli.planning.planfile",
+    "load_plan": "stlcg_cli.planning.planfile",
+    "plan_document": "stlcg_cli.planning.planfile",
+    "LoadedPlan": "stlcg_cli.planning.planfile",
+    "Falsifier": "stlcg_cli.planning.falsify",
+    "FalsifySettings": "stlcg_cli.planning.falsify",
+    "FalsifyResult": "stlcg_cli.planning.falsify",
+    "falsify_plan": "stlcg_cli.planning.judge",
+    "falsify_document": "stlcg_cli.planning.judge",
+    "FalsifyReport": "stlcg_cli.planning.judge",
+    "verify_plan": "stlcg_cli.planning.verify",
+    "verify_document": "stlcg_cli.planning.verify",
+    "VerifyReport": "stlcg_cli.planning.verify",
+    "CertifyBudget": "stlcg_cli.planning.verify",
+    "certify_plan": "stlcg_cli.certify.search",
+    "Certifier": "stlcg_cli.certify.search",
+    "CertifyResult": "stlcg_cli.certify.search",
+    "certify_document": "stlcg_cli.certify.report",
+    "Mission": "stlcg_cli.mission.model",
+    "Model": "stlcg_cli.dynamics.base",
+    "model_ids": "stlcg_cli.dynamics.registry",
 }
 
 if TYPE_CHECKING:
+    from .certify.report import certify_document as certify_document
+    from .certify.search import Certifier as Certifier
+    from .certify.search import CertifyResult as CertifyResult
+    from .certify.search import certify_plan as certify_plan
+    from .dynamics.base import Model as Model
     from .dynamics.registry import get_model as get_model
+    from .dynamics.registry import model_ids as model_ids
     from .mission.loader import load_mission as load_mission
     from .mission.loader import parse_mission as parse_mission
+    from .mission.model import Mission as Mission
     from .mission.simulate import initial_theta as initial_theta
     from .mission.simulate import robustness_fn as robustness_fn
     from .mission.simulate import rollout_fn as rollout_fn
@@ -46,6 +94,25 @@ if TYPE_CHECKING:
     from .mission.spaces import chi_from_values as chi_from_values
     from .mission.spaces import design_space as design_space
     from .mission.spaces import exogenous_space as exogenous_space
+    from .planning.falsify import Falsifier as Falsifier
+    from .planning.falsify import FalsifyResult as FalsifyResult
+    from .planning.falsify import FalsifySettings as FalsifySettings
+    from .planning.judge import FalsifyReport as FalsifyReport
+    from .planning.judge import falsify_document as falsify_document
+    from .planning.judge import falsify_plan as falsify_plan
+    from .planning.planfile import LoadedPlan as LoadedPlan
+    from .planning.planfile import load_plan as load_plan
+    from .planning.planfile import plan_document as plan_document
+    from .planning.planfile import write_plan as write_plan
+    from .planning.planner import PlannerSettings as PlannerSettings
+    from .planning.planner import PlanResult as PlanResult
+    from .planning.planner import Round as Round
+    from .planning.planner import plan as plan
+    from .planning.planner import settings_for as settings_for
+    from .planning.verify import CertifyBudget as CertifyBudget
+    from .planning.verify import VerifyReport as VerifyReport
+    from .planning.verify import verify_document as verify_document
+    from .planning.verify import verify_plan as verify_plan
     from .stl.compile import compile_formula as compile_formula
     from .stl.compile import signal_table as signal_table
     from .stl.evaluate import robustness as robustness
@@ -60,25 +127,54 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "Certifier",
+    "CertifyBudget",
+    "CertifyResult",
+    "Falsifier",
+    "FalsifyReport",
+    "FalsifyResult",
+    "FalsifySettings",
+    "LoadedPlan",
+    "Mission",
+    "Model",
+    "PlanResult",
+    "PlanStatus",
+    "PlannerSettings",
+    "Round",
     "SpecError",
+    "Verdict",
+    "VerifyReport",
+    "__version__",
+    "certify_document",
+    "certify_plan",
     "chi_from_values",
     "compile_formula",
     "design_space",
     "exogenous_space",
+    "falsify_document",
+    "falsify_plan",
     "format_formula",
     "future_horizon",
     "get_model",
     "initial_theta",
     "load_mission",
+    "load_plan",
+    "model_ids",
     "parse_expression",
     "parse_formula",
     "parse_mission",
     "past_horizon",
+    "plan",
+    "plan_document",
     "robustness",
     "robustness_fn",
     "rollout_fn",
+    "settings_for",
     "signal_names",
     "signal_table",
     "simulate",
     "smoothing_error_bound",
+    "verify_document",
+    "verify_plan",
+    "write_plan",
 ]

@@ -57,6 +57,11 @@ def test_wheel_contains_the_grammar_and_entry_point(wheel):
         assert zf.read("stlcg_cli/grammars/stl.lark") == grammar
         assert "stlcg_cli/stl/parser.py" in names
         assert "stlcg_cli/cli/app.py" in names
+        assert "stlcg_cli/py.typed" in names  # PEP 561: the annotations are for users too
+        metadata = zf.read(next(n for n in names if n.endswith(".dist-info/METADATA")))
+        from stlcg_cli import __version__
+
+        assert f"Version: {__version__}\n".encode() in metadata  # one version, in __init__
         entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
         assert "stlplan = stlcg_cli.cli.app:main" in zf.read(entry_points).decode()
         # tests and benchmarks stay out of the wheel
