@@ -138,7 +138,7 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, (int, np.integer)):
         return int(value)
     if isinstance(value, (float, np.floating)):
-        return finite_or_none(value)
+        return finite_or_none(float(value))
     if hasattr(value, "__array__"):
         return jsonable(np.asarray(value))
     return value

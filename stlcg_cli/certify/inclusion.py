@@ -12,6 +12,7 @@ lower bound as -inf (no claim), which is conservative.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -27,6 +28,14 @@ ABS = 1e-14
 def magnitude(x: Pair) -> jax.Array:
     """max(|lo|, |hi|): the scale of an interval, for padding."""
     return jnp.maximum(jnp.abs(x[0]), jnp.abs(x[1]))
+
+
+def sum_arrays(xs: Sequence[jax.Array]) -> jax.Array:
+    """The elementwise sum of one or more arrays."""
+    out = xs[0]
+    for x in xs[1:]:
+        out = out + x
+    return out
 
 
 def pad(lo: jax.Array, hi: jax.Array, scale: jax.Array | float = 0.0) -> Pair:
@@ -121,7 +130,9 @@ def power(x: Pair, p: Pair) -> Pair:
     return exp(mul(p, log(x)))
 
 
-def _periodic(x: Pair, fn, peak: float, trough: float) -> Pair:
+def _periodic(
+    x: Pair, fn: Callable[[jax.Array], jax.Array], peak: float, trough: float
+) -> Pair:
     """Enclosure of a 2 pi-periodic function with one maximum (at ``peak``) and one minimum."""
     lo, hi = x
     two_pi = 2.0 * math.pi
@@ -167,5 +178,5 @@ def maximum(*xs: Pair) -> Pair:
 def norm(*xs: Pair) -> Pair:
     """Euclidean norm of the vector (x_1, ..., x_k), each x_i in its interval."""
     squares = [square(x) for x in xs]
-    lo_sq, hi_sq = pad(sum(s[0] for s in squares), sum(s[1] for s in squares))
+    lo_sq, hi_sq = pad(sum_arrays([s[0] for s in squares]), sum_arrays([s[1] for s in squares]))
     return sqrt((jnp.maximum(lo_sq, 0.0), hi_sq))

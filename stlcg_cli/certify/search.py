@@ -24,6 +24,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -33,7 +34,7 @@ from ..errors import SpecError
 from ..limits import check_count
 from ..mission.model import Mission
 from ..mission.spaces import Theta
-from ..planning.falsify import Falsifier, FalsifySettings
+from ..planning.falsify import Falsifier, FalsifyResult, FalsifySettings
 from ..planning.problem import corners, make_problem, sample_uniform
 from ..verdicts import Verdict
 from .boxbounds import BoxBounder, Limiting, box_centre_radius
@@ -41,6 +42,11 @@ from .boxbounds import BoxBounder, Limiting, box_centre_radius
 CERTIFIED = Verdict.CERTIFIED
 VIOLATED = Verdict.VIOLATED
 INCONCLUSIVE = Verdict.INCONCLUSIVE
+
+#: A box of chi: its lower and upper corners.
+Box = tuple[np.ndarray, np.ndarray]
+#: The batched bounding program: (data, theta, lo, hi, target) -> (lower, scores, rho_c).
+BatchedFn = Callable[..., tuple[jax.Array, jax.Array, jax.Array]]
 
 #: Children bounded per vmapped call (half as many boxes are split per round).
 BATCH = 64
@@ -131,7 +137,7 @@ def combine_verdicts(verdicts: list[Verdict]) -> Verdict:
     return INCONCLUSIVE
 
 
-def _split(lo: np.ndarray, hi: np.ndarray, dim: int) -> tuple[tuple, tuple]:
+def _split(lo: np.ndarray, hi: np.ndarray, dim: int) -> tuple[Box, Box]:
     mid = 0.5 * (lo[dim] + hi[dim])
     left_hi, right_lo = hi.copy(), lo.copy()
     left_hi[dim] = mid
@@ -158,16 +164,18 @@ class _Program:
         self.bounder = BoxBounder(mission)
         self.problem = make_problem(mission, smoothing)
         self.exact = jax.jit(jax.vmap(self.problem.values_exact, in_axes=(None, 0)))
-        self._batched: dict[str, Callable] = {}
+        self._batched: dict[str, BatchedFn] = {}
         self._falsifier: Falsifier | None = None
 
-    def batched(self, engine: str) -> Callable:
+    def batched(self, engine: str) -> BatchedFn:
         """(data, theta, lo (B, d), hi (B, d), target) -> lower bounds, split scores and the
         exact value at the centres of target 0 (the spec) or j >= 1 (constraint j - 1)."""
         if engine not in self._batched:
             bounder, problem = self.bounder, self.problem
 
-            def one(data, theta: Theta, lo: jax.Array, hi: jax.Array, target: jax.Array):
+            def one(
+                data: Any, theta: Theta, lo: jax.Array, hi: jax.Array, target: jax.Array
+            ) -> tuple[jax.Array, jax.Array, jax.Array]:
                 centre, radius = box_centre_radius(lo, hi)
                 value, score = bounder.lower_and_split_scores(engine, data, centre, radius,
                                                               target)
@@ -185,7 +193,7 @@ class _Program:
 
 #: Compiled programs of recently certified missions, keyed by their text (plans of one mission,
 #: e.g. a benchmark's seeds, share one compilation).
-_PROGRAMS: dict[tuple, tuple[Mission, _Program]] = {}
+_PROGRAMS: dict[tuple[object, float], tuple[Mission, _Program]] = {}
 _KEEP = 4
 
 
@@ -211,7 +219,7 @@ class Certifier:
     def __init__(
         self, mission: Mission, theta: Theta, *, seed: int = 0, smoothing: float = 1000.0
     ) -> None:
-        if not jax.config.jax_enable_x64:
+        if not jax.config.read("jax_enable_x64"):
             raise ValueError("certification needs float64: call "
                              "jax.config.update('jax_enable_x64', True) first")
         self.mission = mission
@@ -221,9 +229,11 @@ class Certifier:
         self.bounder = self.program.bounder
         self.problem = self.program.problem
         self.engine, self.data = self.bounder.prepare(self.theta, seed=seed)
-        self._found = None  # the falsifier's result, shared by every target
+        self._found: FalsifyResult | None = None  # the falsifier's result, for every target
 
-    def evaluate(self, boxes: list[tuple[np.ndarray, np.ndarray]], target: int = 0):
+    def evaluate(
+        self, boxes: list[Box], target: int = 0
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Lower bounds, split scores and the target's exact value at the centres of up to
         BATCH boxes."""
         count = len(boxes)
@@ -289,7 +299,7 @@ class Certifier:
         pruned_floor = math.inf
         pruned_box: tuple[np.ndarray, np.ndarray] | None = None
 
-        def push(lo, hi, value, score) -> None:
+        def push(lo: np.ndarray, hi: np.ndarray, value: float, score: np.ndarray) -> None:
             nonlocal pruned_floor, pruned_box
             if value >= upper:  # cannot hold anything below U
                 if value < pruned_floor:
@@ -313,7 +323,7 @@ class Certifier:
         push(*root, float(value[0]), score[0])
         while True:
             lower = global_lower()
-            stop = _verdict(lower, upper, strict)
+            stop: str | None = _verdict(lower, upper, strict)
             if stop is not None and tolerance <= 0:
                 break
             if upper - lower <= tolerance:
@@ -325,7 +335,7 @@ class Certifier:
             if time.perf_counter() - start >= time_limit:
                 stop = "time-limit"
                 break
-            parents = []
+            parents: list[tuple[float, int, np.ndarray, np.ndarray, int]] = []
             while heap and len(parents) < min(BATCH // 2, (max_boxes - boxes) // 2):
                 entry = heapq.heappop(heap)
                 if entry[4] < 0:  # a point: its bound cannot improve; keep it aside
@@ -363,7 +373,7 @@ class Certifier:
             upper=float(upper),
             boxes=boxes,
             seconds=time.perf_counter() - start,
-            stop=stop,
+            stop=str(stop),  # always set when the loop ends
             method=self.engine,
             worst_lo=np.asarray(worst_lo),
             worst_hi=np.asarray(worst_hi),
@@ -373,7 +383,7 @@ class Certifier:
             spec_verdict=verdict,
         )
 
-    def run_all(self, **options) -> CertifyResult:
+    def run_all(self, **options: Any) -> CertifyResult:
         """The spec, then each hard constraint, each by its own branch and bound within the
         same budget (``time_limit`` counts from ``start`` for all of them); the verdict is
         certified only if all are."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -59,7 +59,7 @@ def bench(
     if any(not limit > 0 for limit in limits):
         raise SpecError("--mip-time-limit must be positive")
 
-    def options(index: int, method: str) -> tuple:
+    def options(index: int, method: str) -> tuple[tuple[str, object], ...]:
         if method != "mip" or not limits:
             return ()
         return (("mip_time_limit", float(limits[index if len(limits) > 1 else 0])),)
@@ -85,7 +85,7 @@ def bench(
         ) as bar:
             task = bar.add_task("starting", total=None)
 
-            def on_row(row, index, total) -> None:
+            def on_row(row: dict[str, Any], index: int, total: int) -> None:
                 successes[0] += bool(row["success"])
                 bar.update(task, total=total, completed=index,
                            description=f"{successes[0]} successes; last: {row['mission']} "

@@ -13,6 +13,7 @@ from typing import Annotated, Any
 import typer
 
 from ..errors import SpecError
+from ..stl import ast
 from ..stl.analysis import future_horizon, past_horizon, signal_names
 from ..stl.printer import format_formula, format_number
 from ._common import load_spec
@@ -68,7 +69,7 @@ def check(
     raise typer.Exit(BAD_INPUT if failed else OK)
 
 
-def _describe(formula) -> dict[str, Any]:
+def _describe(formula: ast.Formula) -> dict[str, Any]:
     future, past = future_horizon(formula), past_horizon(formula)
     return {
         "formula": format_formula(formula),

@@ -33,7 +33,8 @@ def parse_eval_args(argv: list[str]) -> dict[str, Any] | None:
     while i < len(argv):
         token = argv[i]
         if token in _FLAGS:
-            key, value, i = _FLAGS[token], True, i + 1
+            key, i = _FLAGS[token], i + 1
+            value: str | bool = True
         elif token in _VALUED:
             if i + 1 >= len(argv):
                 return None

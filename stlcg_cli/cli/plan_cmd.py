@@ -5,12 +5,16 @@ from __future__ import annotations
 import sys
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from ._common import constraint_lines
 from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
+
+if TYPE_CHECKING:
+    from ..arrays import FloatArray
+    from ..mission.model import Mission
 
 
 class Method(str, Enum):
@@ -109,7 +113,7 @@ def plan(
     })
     mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
     if seed is None:
-        seed = int(mission.planner.get("seed", 0))
+        seed = int(mission.planner.get("seed", 0))  # type: ignore[call-overload]  # validated by the loader
     rounds = settings.max_rounds if settings.method == "cg" else 1
     try:
         with round_progress(rounds, quiet) as progress:
@@ -160,7 +164,9 @@ def plan(
     raise exit_with(result.status)
 
 
-def _mip_inputs(mission, method: str, gain_from: Path | None, chi_file: Path | None):
+def _mip_inputs(
+    mission: Mission, method: str, gain_from: Path | None, chi_file: Path | None
+) -> tuple[FloatArray | None, FloatArray | None]:
     """The examples and fixed gain that --chi-file and --gain-from give the mip method."""
     import numpy as np
 

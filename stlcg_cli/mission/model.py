@@ -131,7 +131,7 @@ class Mission:
     spec_text: str = ""
     #: Named regions (``stl.regions`` objects) and groups (nested tuples of region names).
     regions: Mapping[str, object] = field(default_factory=dict)
-    groups: Mapping[str, tuple] = field(default_factory=dict)
+    groups: Mapping[str, tuple[object, ...]] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:

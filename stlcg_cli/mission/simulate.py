@@ -12,7 +12,9 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.typing import DTypeLike
 
+from ..dynamics.base import Step
 from ..stl import ast
 from ..stl.compile import compile_formula, compile_smooth_formula
 from ..stl.expressions import compile_expression
@@ -34,7 +36,11 @@ def table_names(mission: Mission) -> list[str]:
     return [*model.states, *model.inputs, "t", *mission.signals]
 
 
-def reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str):
+#: Static (index, index, weight) arrays: each step's reference from the knots.
+Lookup = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str) -> Lookup:
     """Static (index, index, weight) arrays giving each step's reference from the knots."""
     k = np.arange(steps + 1)
     if interpolation == "linear":
@@ -49,7 +55,7 @@ def reference_lookup(steps: int, knots: int, knot_every: int, interpolation: str
     return i0, i1, frac
 
 
-def per_step(knot_values: jax.Array, lookup) -> jax.Array:
+def per_step(knot_values: jax.Array, lookup: Lookup) -> jax.Array:
     i0, i1, frac = lookup
     w = jnp.asarray(frac, knot_values.dtype)[:, None]
     return (1 - w) * knot_values[i0] + w * knot_values[i1]
@@ -109,7 +115,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
         constant = tuple(jax.jit(model.linear, static_argnums=1)(fixed, dt))
 
-    def discretized(params: dict[str, jax.Array], dtype: object):
+    def discretized(params: dict[str, jax.Array], dtype: DTypeLike) -> Step:
         if constant is None:
             return model.discretize(params, dt)
         A, B, E = (jnp.asarray(np.asarray(m), dtype) for m in constant)
@@ -123,24 +129,26 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             u_ref = per_step(theta["u_ref"], lookup)
             x_ref = per_step(theta["x_ref"], lookup)
 
-            def control(x: jax.Array, ref: tuple[jax.Array, jax.Array]) -> jax.Array:
+            def control(x: jax.Array, ref: tuple[jax.Array, ...]) -> jax.Array:
                 u = ref[0] - K @ (x - ref[1])
                 if limits is None:
                     return u
                 return saturate(u, jnp.asarray(limits[0], u.dtype),
                                 jnp.asarray(limits[1], u.dtype))
 
-            refs = (u_ref, x_ref)
+            refs: tuple[jax.Array, ...] = (u_ref, x_ref)
         else:
             u_plan = per_step(theta["u"], lookup)
 
-            def control(x: jax.Array, ref: tuple[jax.Array]) -> jax.Array:
+            def control(x: jax.Array, ref: tuple[jax.Array, ...]) -> jax.Array:
                 del x
                 return ref[0]
 
             refs = (u_plan,)
 
-        def body(x: jax.Array, inputs) -> tuple[jax.Array, tuple[jax.Array, jax.Array]]:
+        def body(
+            x: jax.Array, inputs: tuple[tuple[jax.Array, ...], jax.Array]
+        ) -> tuple[jax.Array, tuple[jax.Array, jax.Array]]:
             ref, w_k = inputs
             u = control(x, ref)
             return step(x, u, w_k), (x, u)
@@ -209,7 +217,7 @@ def robustness_fn(
     return lambda theta, chi: rho(rollout(theta, chi).table)
 
 
-def initial_theta(mission: Mission, dtype: object = None) -> Theta:
+def initial_theta(mission: Mission, dtype: DTypeLike | None = None) -> Theta:
     """The mission's initial design as JAX arrays."""
     return {k: jnp.asarray(v, dtype) for k, v in design_space(mission).init.items()}
 
@@ -231,7 +239,7 @@ def simulate(
     named = [formula_fn(mission, f) for f in mission.formulas.values()]
     traces = constraint_traces_fn(mission, table_names(mission))
 
-    def one(chi: jax.Array):
+    def one(chi: jax.Array) -> tuple[Rollout, jax.Array, jax.Array, jax.Array, jax.Array]:
         r = rollout(theta, chi)
         rhos = jnp.stack([f(r.table) for f in named]) if named else jnp.zeros((0,), chi.dtype)
         return r, spec(r.table), rhos, effort(mission, r), margins(traces(r.table))

@@ -98,16 +98,22 @@ def exogenous_space(mission: Mission) -> ExogenousSpace:
     for name, box in ex.initial_state.items():
         state_index.append(model.states.index(name))
         names.append(name)
-        lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+        lo.append(box.lo)
+        hi.append(box.hi)
+        nom.append(box.nominal)
     for name, box in ex.params.items():
         names.append(name)
-        lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+        lo.append(box.lo)
+        hi.append(box.hi)
+        nom.append(box.nominal)
     channels = [c for c in model.disturbances if c in ex.disturbance]
     for k in range(mission.steps if channels else 0):
         for c in channels:
             box = ex.disturbance[c]
             names.append(f"{c}[{k}]")
-            lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+            lo.append(box.lo)
+        hi.append(box.hi)
+        nom.append(box.nominal)
     return ExogenousSpace(
         names=tuple(names),
         lower=np.asarray(lo, float),

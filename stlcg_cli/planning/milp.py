@@ -14,6 +14,7 @@ import sys
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -269,7 +270,7 @@ def _finite(values: np.ndarray, inf: float) -> np.ndarray:
     return out
 
 
-def import_highs():
+def import_highs() -> Any:
     """The highspy module, or a clear error naming the extra to install."""
     try:
         import highspy

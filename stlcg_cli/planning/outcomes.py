@@ -55,11 +55,11 @@ def worst_outcomes(
     items.append((None, k, float(spec_rho[k])))
     failing = [(name, chis[k]) for name, k, value in items if not value > 0]
     times = iter(lowest_times(mission, theta, failing))
-    out = []
-    for name, k, value in items:
+    out: list[Outcome] = []
+    for label, k, value in items:
         passed = value > 0
         time, step = (None, None) if passed else next(times)
-        out.append(Outcome(name, value, passed, chi=dict(zip(names, chis[k].tolist())),
+        out.append(Outcome(label, value, passed, chi=dict(zip(names, chis[k].tolist())),
                            time=time, step=step, how=how))
     return out
 

@@ -11,7 +11,14 @@ import numpy as np
 
 from ..mission.constraints import constraint_traces_fn, margins, quadratic_terms
 from ..mission.model import Mission
-from ..mission.simulate import effort, formula_fn, rollout_fn, smooth_formula_fn, table_names
+from ..mission.simulate import (
+    Rollout,
+    effort,
+    formula_fn,
+    rollout_fn,
+    smooth_formula_fn,
+    table_names,
+)
 from ..mission.spaces import (
     DesignSpace,
     ExogenousSpace,
@@ -47,21 +54,19 @@ class Problem:
     cost: ThetaChiFn
     formulas_exact: ThetaChiFn  # (n_formulas,) exact robustness of each named formula
     quadratic: ThetaChiFn  # (3,) the quadratic cost terms: state, input, terminal
-    constraint_names: tuple[str, ...] = ()
-    constraints_exact: ThetaChiFn | None = None  # (n_c,) exact margin of each constraint
-    constraints_smooth: ThetaChiFn | None = None  # (n_c,) smooth (soft-min) margins
-    constraint_traces: ThetaChiFn | None = None  # (n_c, N) per-step margins (+inf off window)
-    values_exact: ThetaChiFn | None = None  # (1 + n_c,): rho, then the constraint margins
-    values_smooth: ThetaChiFn | None = None  # the same, smooth
-    violation: ThetaChiFn | None = None  # sum_c max(0, -smooth margin_c)
-    cost_and_violation: Callable[[Theta, jax.Array], tuple[jax.Array, jax.Array]] | None = None
-    constraint_weight: float = CONSTRAINT_WEIGHT
+    constraint_names: tuple[str, ...]
+    constraints_exact: ThetaChiFn  # (n_c,) exact margin of each constraint
+    constraints_smooth: ThetaChiFn  # (n_c,) smooth (soft-min) margins
+    constraint_traces: ThetaChiFn  # (n_c, N) per-step margins (+inf off window)
+    values_exact: ThetaChiFn  # (1 + n_c,): rho, then the constraint margins
+    values_smooth: ThetaChiFn  # the same, smooth
+    violation: ThetaChiFn  # sum_c max(0, -smooth margin_c)
+    cost_and_violation: Callable[[Theta, jax.Array], tuple[jax.Array, jax.Array]]
     #: (J, violation) with the spec's smooth robustness at a runtime k: (theta, chi, k); one
     #: compiled program serves every k (the global search's smoothing continuation). The
     #: constraint violation is always at the planner's k.
-    cost_and_violation_at: (
-        Callable[[Theta, jax.Array, jax.Array], tuple[jax.Array, jax.Array]] | None
-    ) = None
+    cost_and_violation_at: Callable[[Theta, jax.Array, jax.Array], tuple[jax.Array, jax.Array]]
+    constraint_weight: float = CONSTRAINT_WEIGHT
 
     @property
     def has_constraints(self) -> bool:
@@ -108,7 +113,7 @@ def make_problem(
         r = rollout(theta, chi)
         return quadratic_terms(mission, r.states, r.inputs)
 
-    def cost_of(r) -> jax.Array:
+    def cost_of(r: Rollout) -> jax.Array:
         J = -smooth(r.table) + weight * effort(mission, r)
         if quadratic_on:
             J = J + jnp.sum(quadratic_terms(mission, r.states, r.inputs))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -21,7 +21,7 @@ def lowest_times(
     if not queries:
         return []
     rollout = rollout_fn(mission)
-    programs: dict[str | None, object] = {}
+    programs: dict[str | None, Callable[[Theta, jax.Array], jax.Array]] = {}
     out = []
     for name, chi in queries:
         if name not in programs:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -12,7 +13,7 @@ from ..errors import SpecError
 from .regions import spheres
 
 
-def _pyplot():
+def _pyplot() -> Any:
     try:
         import matplotlib
     except ImportError:
@@ -23,7 +24,7 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> None:
+def _save(fig: Any, path: Path) -> None:
     """Save atomically: a temporary PNG beside the target, then a rename."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent or ".")
     os.close(fd)
@@ -59,7 +60,8 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
     traces = {label: {n: np.asarray(jax.jit(formula_fn(mission, f, at="all"))(r.table))
                       for n, f in formulas.items()} for label, r in runs.items()}
     states = list(mission.model.states)
-    pos = [s for s in ("px", "py", "pz") if s in states] or [s for s in ("x", "y") if s in states]
+    pos: list[str] = [s for s in ("px", "py", "pz") if s in states] or [
+        s for s in ("x", "y") if s in states]
     regions = spheres(mission.spec, dict(mission.signals), set(pos))
     time = np.arange(mission.steps + 1) * mission.dt
     has_rv = "r" in mission.signals and "v" in mission.signals

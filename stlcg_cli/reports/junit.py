@@ -15,6 +15,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 from .cases import ERROR, FAILED, Case, Suite
 
@@ -89,7 +90,7 @@ def _case(parent: ET.Element, case: Case) -> None:
     child.text = clean_text(details)
 
 
-def write_junit(path: str | Path, suites: Sequence[Suite], **kwargs) -> None:
+def write_junit(path: str | Path, suites: Sequence[Suite], **kwargs: Any) -> None:
     """Write the JUnit XML document atomically (the old file or the new, never half)."""
     from ..io import write_atomic
 

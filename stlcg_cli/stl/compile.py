@@ -15,6 +15,7 @@ from typing import Literal, NamedTuple, overload
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.typing import DTypeLike
 
 from ..arrays import FloatArray
 from ..errors import SpecError
@@ -321,8 +322,8 @@ def exact_operators(
     return ExactOperators(comp.steps, comp.window, comp.until, _EXACT.minimum, _EXACT.maximum)
 
 
-def _default_dtype() -> jnp.dtype:
-    return jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+def _default_dtype() -> type[jnp.floating]:
+    return jnp.float64 if jax.config.read("jax_enable_x64") else jnp.float32
 
 
 @lru_cache(maxsize=256)
@@ -333,7 +334,7 @@ def _jitted(
 
 
 def signal_table(
-    signals: Mapping[str, object], names: Sequence[str], dtype: object = None
+    signals: Mapping[str, object], names: Sequence[str], dtype: DTypeLike | None = None
 ) -> jax.Array:
     """Stack named 1-D signals into the (N, len(names)) table compiled formulas read."""
     return jnp.asarray(stack_signals(signals, names), dtype or _default_dtype())

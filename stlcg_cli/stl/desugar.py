@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 from ..errors import SpecError, did_you_mean
 from . import ast
@@ -123,15 +124,16 @@ class _Expander:
                 node.span,
             )
         if isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
-            return node  # type: ignore[return-value]
-        changes: dict[str, object] = {}
+            return node
+        changes: dict[str, Any] = {}
         for f in dataclasses.fields(node):  # type: ignore[arg-type]
             value = getattr(node, f.name)
             if isinstance(value, tuple):
                 changes[f.name] = tuple(self.formula(v, env) for v in value)
             elif isinstance(value, (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)):
                 changes[f.name] = self.formula(value, env)
-        return dataclasses.replace(node, **changes)  # type: ignore[type-var]
+        rebuilt: Any = dataclasses.replace(node, **changes)  # type: ignore[type-var]
+        return rebuilt
 
     # ------------------------------------------------------------------ regions
     def region_test(self, node: ast.RegionTest, env: Mapping[str, GroupItem]) -> ast.Predicate:
@@ -241,7 +243,7 @@ def _flatten(node: ast.Formula) -> ast.Formula:
     """Nested conjunctions (disjunctions) merged into one, as the parser builds them."""
     if isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
         return node
-    changes: dict[str, object] = {}
+    changes: dict[str, Any] = {}
     for f in dataclasses.fields(node):
         value = getattr(node, f.name)
         if isinstance(value, tuple):

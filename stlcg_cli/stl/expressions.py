@@ -21,7 +21,9 @@ def safe_norm(x: jax.Array) -> jax.Array:
 
 
 @safe_norm.defjvp
-def _safe_norm_jvp(primals, tangents):
+def _safe_norm_jvp(
+    primals: tuple[jax.Array], tangents: tuple[jax.Array]
+) -> tuple[jax.Array, jax.Array]:
     (x,), (tx,) = primals, tangents
     norm = safe_norm(x)
     positive = norm > 0

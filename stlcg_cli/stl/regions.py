@@ -208,7 +208,8 @@ def region_from_mapping(spec: Mapping[str, object]) -> Region:
         raise RegionError(f"a region's kind must be one of {', '.join(REGION_KINDS)} mapping to "
                           f"its parameters, got '{kind}'")
     if kind == "box":
-        return BoxRegion(tuple((str(k), *map(float, _pair(v, k))) for k, v in body.items()))
+        sides = [(str(k), _pair(v, k)) for k, v in body.items()]
+        return BoxRegion(tuple((name, float(lo), float(hi)) for name, (lo, hi) in sides))
     if kind == "ball":
         center = body.get("center", {})
         return BallRegion(tuple((str(k), float(v)) for k, v in dict(center).items()),
@@ -217,9 +218,11 @@ def region_from_mapping(spec: Mapping[str, object]) -> Region:
         normal = body.get("normal", {})
         return HalfspaceRegion(tuple((str(k), float(v)) for k, v in dict(normal).items()),
                                float(body.get("offset", 0.0)))
+    over = tuple(str(n) for n in body.get("over", ()))
+    vertices = [tuple(float(c) for c in v) for v in body.get("vertices", ())]
     return PolygonRegion(
-        tuple(str(n) for n in body.get("over", ())),
-        tuple(tuple(float(c) for c in v) for v in body.get("vertices", ())),
+        (over[0], over[1]) if len(over) == 2 else over,  # type: ignore[arg-type]  # checked there
+        tuple((v[0], v[1]) if len(v) == 2 else v for v in vertices),  # type: ignore[misc]
     )
 
 
