@@ -3,7 +3,7 @@
 Every problem, from a YAML syntax error to a misspelt signal inside a spec string, is a
 :class:`~stlcg_cli.errors.SpecError` at the file, line and column of the offending node, saying
 what was expected. The whole file is validated before anything is computed from it. The schema
-is documented in ``docs/mission-schema.md`` and, for editors, in
+is documented in the README (section "Mission files") and, for editors, in
 ``stlcg_cli/schemas/mission.schema.json``.
 """
 
