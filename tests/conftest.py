@@ -1,7 +1,9 @@
-"""Test-wide setup: float64 JAX and the hypothesis profiles.
+"""Test-wide setup: float64 JAX with strict promotion, and the hypothesis profiles.
 
 x64 must be switched on before any JAX array is created, hence at import time here (pytest
-imports conftest.py before any test module).
+imports conftest.py before any test module). Broadcasting arrays of different ranks raises
+(``jax_numpy_rank_promotion="raise"``) and mixing dtypes needs an explicit cast (strict
+promotion), so shape and precision bugs fail loudly instead of computing something else.
 """
 
 from __future__ import annotations
@@ -11,6 +13,8 @@ import os
 import jax
 
 jax.config.update("jax_enable_x64", True)
+jax.config.update("jax_numpy_rank_promotion", "raise")
+jax.config.update("jax_numpy_dtype_promotion", "strict")
 
 from hypothesis import HealthCheck, settings  # noqa: E402
 

@@ -77,3 +77,15 @@ def test_commands_do_not_import_each_other():
         if mod.startswith("stlcg_cli.cli.") and mod.endswith("_cmd")
     ]
     assert not bad, bad
+
+
+def test_test_modules_do_not_import_each_other():
+    """Shared test code lives in tests/helpers.py (and helper modules such as reference.py)."""
+    tests = Path(__file__).resolve().parent
+    bad = [
+        f"{p.relative_to(tests)}:{line}: {mod}"
+        for p in sorted(tests.rglob("test_*.py"))
+        for mod, _, line in imports(p)
+        if mod.startswith("tests.") and mod.rsplit(".", 1)[-1].startswith("test_")
+    ]
+    assert not bad, bad

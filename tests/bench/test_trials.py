@@ -19,7 +19,7 @@ from stlcg_cli.bench.trials import (
 )
 from stlcg_cli.cli.app import app
 from stlcg_cli.errors import SpecError
-from tests.planning.test_planner import SMALL
+from tests.helpers import SMALL
 
 
 @pytest.fixture(scope="module")

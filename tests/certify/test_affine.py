@@ -9,7 +9,7 @@ from stlcg_cli.certify.affine import affine_loop, structurally_affine
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import rollout_fn
 from stlcg_cli.mission.spaces import exogenous_space
-from tests.certify.test_stepbounds import DUBINS
+from tests.helpers import DUBINS_SHORT as DUBINS
 
 TRACKING = """
 name: di-tracking

@@ -13,20 +13,7 @@ from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import rollout_fn
 from stlcg_cli.mission.spaces import exogenous_space
 from stlcg_cli.stl.expressions import safe_norm
-
-DUBINS = """
-name: dubins-short
-dynamics: {model: dubins}
-time: {horizon: 1.0, dt: 0.1}
-signals: {r: "norm(x, y)"}
-spec: "F (r <= 2)"
-design:
-  kind: open-loop
-  input_bounds: {v: [0.1, 0.5], omega: [-1, 1]}
-exogenous:
-  initial_state: {x: [-1.25, -1.15], y: [-1.55, -1.45], heading: [1.3, 1.8]}
-  disturbance: {wx: 0.02, wy: 0.02}
-"""
+from tests.helpers import DUBINS_SHORT as DUBINS
 
 
 def test_dubins_interval_rollout_contains_sampled_trajectories():

@@ -5,27 +5,13 @@ from __future__ import annotations
 import json
 
 import pytest
-from typer.testing import CliRunner
 
-from stlcg_cli.cli.app import app
 from stlcg_cli.planning.planfile import mission_digest
+from tests.helpers import CERTIFY_MISSION as MISSION
+from tests.helpers import run_cli as run
 
 # A kinematic point starting within 0.1 of the origin must reach, and stay within, 0.5 of
 # (1, 0). The plan decides the velocity; the margin is 0.5 - 0.1 sqrt(2) = 0.36 if it goes there.
-MISSION = """
-name: go-right
-dynamics: {model: single-integrator}
-time: {horizon: 1.0, dt: 0.25}
-signals: {d: "norm(px - 1, py)"}
-formulas:
-  arrive: "F (G (d <= 0.5))"
-spec: "arrive"
-design:
-  kind: open-loop
-  input_bounds: {vx: [-2, 2], vy: [-2, 2]}
-exogenous:
-  initial_state: {px: [-0.1, 0.1], py: [-0.1, 0.1]}
-"""
 
 # rho = |px - 0.2| + (a constant): zero at px = 0.2, so a budget of a few boxes cannot decide.
 TOUCH = """
@@ -39,12 +25,6 @@ design:
 exogenous:
   initial_state: {px: [-0.3, 0.8], py: [-0.1, 0.1]}
 """
-
-
-def run(*args):
-    result = CliRunner().invoke(app, [str(a) for a in args])
-    assert "Traceback" not in result.output, result.output
-    return result
 
 
 def write_plan(path, mission: str, u) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import json
 import os
 import shutil
@@ -12,28 +11,13 @@ import time
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from stlcg_cli import __version__
 from stlcg_cli.cli.app import app
+from tests.helpers import cli_runner as _runner
+from tests.helpers import invoke
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-def _runner(**kwargs) -> CliRunner:
-    # click < 8.2 mixes stderr into stdout unless told otherwise; 8.2+ always separates them
-    if "mix_stderr" in inspect.signature(CliRunner.__init__).parameters:
-        kwargs["mix_stderr"] = False
-    return CliRunner(**kwargs)
-
-
-def invoke(*args: str, **kwargs):
-    result = _runner(**kwargs).invoke(app, list(args))
-    assert "Traceback" not in result.stdout
-    assert "Traceback" not in result.stderr
-    if result.exception is not None:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-    return result
 
 
 # ----------------------------------------------------------------------------- success

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from stlcg_cli.planning.planfile import mission_digest
-from tests.cli.test_certify import MISSION
-from tests.cli.test_check import invoke
+from tests.helpers import CERTIFY_MISSION as MISSION
+from tests.helpers import invoke
 from tests.reports.junitschema import validate
 
 REPO = Path(__file__).resolve().parents[2]

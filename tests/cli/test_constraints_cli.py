@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from tests.cli.test_plan import run
+from tests.helpers import run_cli as run
 
 # No exogenous block: one chi (of size 0); the arena constraint binds the nominal plan.
 NOMINAL = """

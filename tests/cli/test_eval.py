@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import inspect
 import json
 import math
 
 import pytest
-from typer.testing import CliRunner
 
-from stlcg_cli.cli.app import app
+from tests.helpers import invoke_eval as invoke
 
 # x rises 1, 2, 3; y falls 2, 1, 0; sampled every 0.5 s
 GOOD = "t,x,y\n0,1,2\n0.5,2,1\n1.0,3,0\n"
@@ -21,21 +19,6 @@ def _no_compilation_cache(monkeypatch, tmp_path):
     monkeypatch.setenv("STLPLAN_CACHE_DIR", str(tmp_path / "jax-cache"))
     monkeypatch.setenv("STLPLAN_NO_CACHE", "1")
     monkeypatch.delenv("STLPLAN_DEBUG", raising=False)
-
-
-def _runner() -> CliRunner:
-    if "mix_stderr" in inspect.signature(CliRunner.__init__).parameters:
-        return CliRunner(mix_stderr=False)
-    return CliRunner()
-
-
-def invoke(*args: str):
-    result = _runner().invoke(app, ["eval", *args])
-    assert "Traceback" not in result.stdout
-    assert "Traceback" not in result.stderr
-    if result.exception is not None:
-        assert isinstance(result.exception, SystemExit), repr(result.exception)
-    return result
 
 
 @pytest.fixture

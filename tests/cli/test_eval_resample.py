@@ -9,7 +9,7 @@ import pytest
 
 from stlcg_cli.stl.compile import robustness
 from stlcg_cli.stl.parser import parse_formula
-from tests.cli.test_eval import invoke
+from tests.helpers import invoke_eval as invoke
 
 
 @pytest.fixture(autouse=True)

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from stlcg_cli.cli.app import app
 from stlcg_cli.io import check_output, safe_file_name
-from tests.planning.test_planner import SMALL
+from tests.helpers import SMALL
 
 
 def run(*args, cwd=None):

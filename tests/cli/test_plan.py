@@ -5,16 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
-from typer.testing import CliRunner
 
-from stlcg_cli.cli.app import app
-from tests.planning.test_planner import SMALL
-
-
-def run(*args):
-    result = CliRunner().invoke(app, [str(a) for a in args])
-    assert "Traceback" not in result.output, result.output
-    return result
+from tests.helpers import SMALL
+from tests.helpers import run_cli as run
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ import pytest
 
 pytest.importorskip("highspy")
 
-from tests.cli.test_plan import run
-from tests.planning.test_mip import REACH_AVOID
+from tests.helpers import REACH_AVOID
+from tests.helpers import run_cli as run
 
 SCHEMA = Path(__file__).parents[2] / "stlcg_cli" / "schemas" / "plan.schema.json"
 FAST = "planner: {adversary_iterations: 20}\n"

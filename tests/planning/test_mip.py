@@ -18,6 +18,7 @@ from stlcg_cli.mission.simulate import robustness_fn
 from stlcg_cli.mission.spaces import exogenous_space
 from stlcg_cli.planning.mip import solve_mip
 from stlcg_cli.planning.planner import plan, settings_for
+from tests.helpers import REACH_AVOID
 
 LINE = """
 name: line
@@ -55,20 +56,6 @@ def test_the_optimum_of_known_problems(spec, optimum):
 
 # Reach a disc at (2, 0) within 3 s while keeping 0.4 m from a post at (1, 0) that stands on
 # the straight line there: the plan has to go round it.
-REACH_AVOID = """
-name: reach-avoid-mini
-dynamics: {model: single-integrator}
-time: {horizon: 3.0, dt: 1.0}
-signals:
-  goal: "norm(px - 2, py)"
-  post: "norm(px - 1, py)"
-spec: "F (goal <= 0.5) and G (post >= 0.4)"
-design:
-  kind: open-loop
-  input_bounds: {vx: [-1, 1], vy: [-1, 1]}
-exogenous:
-  initial_state: {px: [-0.05, 0.05], py: [-0.05, 0.05]}
-"""
 
 
 @pytest.fixture(scope="module")

@@ -11,46 +11,14 @@ from hypothesis import strategies as st
 
 pytest.importorskip("highspy")
 
-from stlcg_cli.planning.milp import LinExpr, Milp
+from stlcg_cli.planning.milp import LinExpr
 from stlcg_cli.planning.mip_encode import (
-    Bounded,
     NotEncodableError,
-    StlEncoder,
-    value_at,
 )
 from stlcg_cli.stl.parser import parse_formula
+from tests.helpers import pinned_encoder, solve_top
 from tests.stl.reference import exact_trace
 from tests.stl.strategies import scenarios
-
-
-def pinned_encoder(signals: dict[str, np.ndarray], dt: float, box: float = 3.0, facets=16):
-    """An encoder over variables that equality rows pin to the trace (bounds stay wide)."""
-    milp = Milp()
-    n = len(next(iter(signals.values())))
-    columns: dict[str, list[Bounded | float]] = {}
-    for name, values in signals.items():
-        cells: list[Bounded | float] = []
-        for v in values:
-            j = milp.var(-box, box)
-            milp.equal(LinExpr.var(j), float(v))
-            cells.append(Bounded(LinExpr.var(j), -box, box))
-        columns[name] = cells
-    columns["t"] = [k * dt for k in range(n)]
-    return milp, StlEncoder(milp, columns, {}, n, dt, facets=facets)
-
-
-def solve_top(milp: Milp, value) -> float:
-    """Maximise an encoded value (a constant, or the min of bounded expressions)."""
-    if isinstance(value, float):
-        return value
-    r = milp.var()
-    for b in value:
-        milp.at_most(LinExpr.var(r) - b.expr)
-    milp.set_objective(LinExpr.var(r))
-    sol = milp.solve(time_limit=30, feasibility_tolerance=1e-9, relative_gap=1e-9)
-    assert sol.status == "optimal", sol.status
-    assert value_at(value, sol.values) >= sol.values[r] - 1e-6
-    return float(sol.values[r])
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

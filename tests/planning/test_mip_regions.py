@@ -17,7 +17,7 @@ from stlcg_cli.mission.spaces import exogenous_space
 from stlcg_cli.planning.mip import solve_mip
 from stlcg_cli.stl.compile import robustness
 from stlcg_cli.stl.parser import parse_formula
-from tests.planning.test_mip_encode import pinned_encoder, solve_top
+from tests.helpers import pinned_encoder, solve_top
 
 REGIONS = {
     "box": {"box": {"x": [-0.5, 1.0], "y": [0.0, 0.8]}},

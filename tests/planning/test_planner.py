@@ -10,6 +10,7 @@ from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.planning.falsify import Falsifier, FalsifySettings
 from stlcg_cli.planning.planner import plan, settings_for
 from stlcg_cli.planning.problem import corners, latin_hypercube, make_problem
+from tests.helpers import SMALL
 
 # A kinematic point must end (and stay) within 0.3 of (1, 0) from any start in a box of
 # half-width 0.2; an open-loop plan cannot correct the start, so the best margin is about
@@ -17,22 +18,6 @@ from stlcg_cli.planning.problem import corners, latin_hypercube, make_problem
 # tuned to it ends 0.4 m off for px = +0.2 and is not robust. The margin is so thin that the
 # mean-over-examples objective oscillates between counterexamples here; the soft worst case
 # objective converges in three rounds.
-SMALL = """
-name: small-reach
-dynamics: {model: single-integrator}
-time: {horizon: 2.0, dt: 0.25}
-signals: {d: "norm(px - 1, py)"}
-spec: "F (G (d <= 0.3))"
-design:
-  kind: open-loop
-  input_bounds: {vx: [-1.5, 1.5], vy: [-1.5, 1.5]}
-  init: {u: [0.0, 0.0]}
-exogenous:
-  initial_state: {px: {lo: -0.2, hi: 0.2, nominal: -0.2}, py: [-0.2, 0.2]}
-planner:
-  {initial_examples: 4, max_rounds: 6, smoothing: 200, inner_iterations: 300,
-   objective: soft-worst}
-"""
 
 FAST_ADVERSARY = {"adversary_budget": 64, "adversary_restarts": 4, "adversary_iterations": 30}
 

@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from stlcg_cli.cli.app import app
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.plots.regions import Sphere, spheres
-from tests.planning.test_planner import SMALL
+from tests.helpers import SMALL
 
 
 def _is_image(path) -> None:

@@ -82,7 +82,7 @@ def test_interval_bounds_of_an_equality_bracket_its_margin():
 
 def test_the_mixed_integer_encoding_of_an_equality_is_exact():
     pytest.importorskip("highspy")
-    from tests.planning.test_mip_encode import pinned_encoder, solve_top
+    from tests.helpers import pinned_encoder, solve_top
 
     rng = np.random.default_rng(3)
     signals = {s: rng.uniform(-2, 2, 5) for s in "xy"}

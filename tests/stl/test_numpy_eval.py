@@ -34,9 +34,10 @@ from stlcg_cli.stl.numpy_eval import (
     robustness_trace,
     sliding,
 )
+from tests.helpers import assert_trace_equal
+from tests.stl.hand_cases import HAND, HAND_IDS
 from tests.stl.reference import exact_trace
 from tests.stl.strategies import GRID, SIGNALS, examples, formulas, scenarios, traces
-from tests.stl.test_semantics import HAND, HAND_IDS, assert_trace_equal
 
 REPO = Path(__file__).resolve().parents[2]
 
