@@ -47,6 +47,7 @@ _LAZY = {
     "exogenous_space": "stlcg_cli.mission.spaces",
     "design_space": "stlcg_cli.mission.spaces",
     "chi_from_values": "stlcg_cli.mission.spaces",
+    "theta_arrays": "stlcg_cli.mission.spaces",
     "get_model": "stlcg_cli.dynamics.registry",
     "plan": "stlcg_cli.planning.planner",
     "settings_for": "stlcg_cli.planning.planner",
@@ -94,6 +95,7 @@ if TYPE_CHECKING:
     from .mission.spaces import chi_from_values as chi_from_values
     from .mission.spaces import design_space as design_space
     from .mission.spaces import exogenous_space as exogenous_space
+    from .mission.spaces import theta_arrays as theta_arrays
     from .planning.falsify import Falsifier as Falsifier
     from .planning.falsify import FalsifyResult as FalsifyResult
     from .planning.falsify import FalsifySettings as FalsifySettings
@@ -174,6 +176,7 @@ __all__ = [
     "signal_table",
     "simulate",
     "smoothing_error_bound",
+    "theta_arrays",
     "verify_document",
     "verify_plan",
     "write_plan",

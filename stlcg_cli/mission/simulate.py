@@ -160,7 +160,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         u_last = control(x_last, tuple(r[steps] for r in refs))
         states = jnp.concatenate([xs, x_last[None]], axis=0)
         inputs = jnp.concatenate([us, u_last[None]], axis=0)
-        t = (jnp.arange(steps + 1) * dt).astype(states.dtype)[:, None]
+        t = (jnp.arange(steps + 1, dtype=states.dtype) * dt)[:, None]
         base = jnp.concatenate([states, inputs, t], axis=1)
         extra = [jnp.broadcast_to(f(base), (steps + 1,)) for f in signal_fns]
         table = jnp.concatenate([base, *(e[:, None] for e in extra)], axis=1) if extra else base

@@ -112,8 +112,8 @@ def exogenous_space(mission: Mission) -> ExogenousSpace:
             box = ex.disturbance[c]
             names.append(f"{c}[{k}]")
             lo.append(box.lo)
-        hi.append(box.hi)
-        nom.append(box.nominal)
+            hi.append(box.hi)
+            nom.append(box.nominal)
     return ExogenousSpace(
         names=tuple(names),
         lower=np.asarray(lo, float),
