@@ -48,10 +48,11 @@ def good_plan(workdir, mission):
 
 @pytest.fixture(scope="module")
 def bad_plan(workdir, mission):
-    # Too few steps to reach the target: the spec fails (and the file is still written).
+    # One optimiser step and no global search cannot reach the target: the spec fails (and
+    # the file is still written).
     out = workdir / "bad.json"
     result = run("plan", mission, "-o", out, "--quiet", "--inner-iterations", "1",
-                 "--max-rounds", "1")
+                 "--max-rounds", "1", "--search", "off")
     assert result.exit_code == 1, result.output
     return out
 
@@ -121,7 +122,7 @@ def test_a_constraint_violation_alone_fails_the_plan(workdir):
                              "arena: {expr: px, bounds: [null, -0.1], window: [1, 2]}"))
     out = workdir / "late.json"
     result = run("plan", path, "-o", out, "--quiet", "--inner-iterations", "1",
-                 "--max-rounds", "1")
+                 "--max-rounds", "1", "--search", "off")
     assert result.exit_code == 1, result.output
     doc = json.loads(out.read_text())
     arena = doc["constraints"]["arena"]
