@@ -39,7 +39,7 @@ from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
-from .search import SearchReport, SearchSettings, search_start
+from .search import SearchReport, SearchSettings, Start, search_start
 from .search import validate as validate_search
 
 METHODS = ("cg", "dr", "nominal", "mip")
@@ -268,6 +268,8 @@ def plan(
     theta, first_result = begin.theta, begin.result
     search_seconds = time.perf_counter() - search_begin
 
+    # cg's second chance: the round after which a search skipped by its gate runs after all
+    second_chance = max(2, rounds // 2) if not single and rounds >= 3 else -1
     history: list[Round] = []
     previous: np.ndarray | None = None
     notes: list[str] = []
@@ -313,6 +315,23 @@ def plan(
             buffer[count] = learn
             counterexample[count] = True
             count += 1
+        if r == second_chance and settings.search == "auto" and len(begin.report.scores) == 1:
+            # Half the rounds gone and still not robust, the search skipped because the
+            # nominal local optimum held: that optimum's margin is too thin for the box.
+            # Search now, on every example so far (counterexamples included), and go on from
+            # the best start.
+            again_begin = time.perf_counter()
+            retry = search_start(
+                problem, replace(settings, search="always").search_settings(), theta,
+                jnp.asarray(buffer, dtype), jnp.asarray(np.arange(capacity) < count),
+                optimizer, seed)
+            search_seconds += time.perf_counter() - again_begin
+            if retry.report.best.rho > -math.inf:
+                theta = retry.theta
+            begin = Start(begin.theta, begin.result, replace(
+                retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
+            notes.append(f"round {r}: not robust yet; the global search ran "
+                         f"({begin.report.best.kind} start won)")
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
