@@ -6,6 +6,8 @@ exit 2) with a message that names the limit, never a crash, a hang or an out-of-
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from .errors import SpecError
 
 #: Bytes read from one input file of each kind; larger files are refused unread.
@@ -46,6 +48,11 @@ SEED_MAX = 2**63 - 1
 #: Bytes of one batched evaluation (samples x samples-per-trace x columns x 8): larger
 #: batches are refused rather than run out of memory.
 BATCH_BYTES = 4 * 2**30
+#: Nesting depth of one formula: operators inside operators, arithmetic included
+#: (``x1 + x2 + ... + x300`` is 300 deep; ``a and b and ... and z`` is 2 deep, being one
+#: n-ary conjunction). Every pass over a formula recurses once per level, so deeper
+#: formulas are refused with the position where the limit is passed.
+NESTING_DEPTH = 1000
 #: Characters of a message's quoted user text (a 1 MB token is shown clipped).
 QUOTE_CHARS = 80
 
@@ -81,3 +88,42 @@ def clip_quote(text: str, limit: int = QUOTE_CHARS) -> str:
     if len(text) <= limit:
         return text
     return f"{text[:limit]}... ({len(text) - limit:,} more characters)"
+
+
+def check_nesting(
+    node: object,
+    error: Callable[[str, object], SpecError],
+    limit: int | None = None,
+) -> None:
+    """Raise ``error(message, span)`` if a formula or expression nests deeper than ``limit``
+    (default :data:`NESTING_DEPTH`); ``span`` is the first node past the limit (or the nearest
+    enclosing node with a span). Iterative, so it is safe on any depth.
+    """
+    limit = NESTING_DEPTH if limit is None else limit
+    stack: list[tuple[object, int, object]] = [(node, 1, None)]
+    while stack:
+        current, depth, outer_span = stack.pop()
+        span = getattr(current, "span", None) or outer_span
+        if depth > limit:
+            raise error(
+                f"the formula nests more than {limit:,} operators deep here (the limit); "
+                "split it into named formulas or sub-expressions",
+                span,
+            )
+        for value in _node_children(current):
+            stack.append((value, depth + 1, span))
+
+
+def _node_children(node: object) -> list[object]:
+    """The AST nodes directly inside ``node`` (any dataclass node, spans and intervals aside)."""
+    out: list[object] = []
+    for value in getattr(node, "__dict__", {}).values():
+        if isinstance(value, tuple):
+            out.extend(v for v in value if hasattr(v, "__dataclass_fields__"))
+        elif hasattr(value, "__dataclass_fields__") and not _is_leaf_data(value):
+            out.append(value)
+    return out
+
+
+def _is_leaf_data(value: object) -> bool:
+    return type(value).__name__ in ("Span", "Interval")

@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import hashlib
 import math
 import os
 import re
-from collections.abc import Mapping
+from collections import deque
+from collections.abc import Iterator, Mapping
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, Tree, v_args
+from lark import Lark, Token, Transformer_NonRecursive, Tree
 from lark import __version__ as lark_version
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, VisitError
 
 from ..errors import SpecError, did_you_mean
+from ..limits import check_nesting
 from . import ast
 
 _TOKEN_NAMES = {
@@ -121,8 +125,8 @@ def parse_formula_with(
     ``desugar.resolve_groups``)."""
     from .desugar import desugar
 
-    tree = _parse_tree(text, source)
-    node = _build(tree, text, source)
+    with _collector_paused():
+        node = _build(_parse_tree(text, source), text, source)
     if not isinstance(node, _FORMULA_LIKE):
         raise _located(
             "expected a formula (e.g. 'x > 0'), found an arithmetic expression",
@@ -139,8 +143,8 @@ def parse_formula_with(
 
 def parse_expression(text: str, *, source: str | None = None) -> ast.Expr:
     """Parse an arithmetic expression (a mission's signal definition such as ``norm(px, py)``)."""
-    tree = _parse_tree(text, source)
-    node = _build(tree, text, source)
+    with _collector_paused():
+        node = _build(_parse_tree(text, source), text, source)
     if isinstance(node, ast.FormulaRef):
         return ast.Name(node.name, node.span)
     if not isinstance(node, ast.EXPRESSION_TYPES):
@@ -148,6 +152,23 @@ def parse_expression(text: str, *, source: str | None = None) -> ast.Expr:
             "expected an arithmetic expression, found a formula", node.span, text, source
         )
     return node
+
+
+@contextlib.contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a parse allocates its (acyclic) trees.
+
+    Parse trees and ASTs hold no reference cycles, but a 100,000-operator formula allocates
+    millions of objects, and each full collection rescans all of them: with the collector
+    running, parse time grows faster than the text.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _parse_tree(text: str, source: str | None) -> Tree:
@@ -162,12 +183,16 @@ def _parse_tree(text: str, source: str | None) -> Tree:
 
 
 def _build(tree: Tree, text: str, source: str | None):
+    """The AST of a parse tree, built without recursion (a 100,000-operator chain is fine),
+    then checked against :data:`~stlcg_cli.limits.NESTING_DEPTH`."""
     try:
-        return _ToAst(text, source).transform(tree)
+        node = _sealed(_ToAst(text, source).transform(tree))
     except VisitError as err:
         if isinstance(err.orig_exc, SpecError):
             raise err.orig_exc from None
         raise
+    check_nesting(node, lambda message, span: _located(message, span, text, source))
+    return node
 
 
 def _syntax_error(err: UnexpectedInput, text: str, source: str | None) -> SpecError:
@@ -297,20 +322,58 @@ def _kind(node) -> str:
     return "formula" if isinstance(node, _FORMULA_LIKE) else "expression"
 
 
-@v_args(meta=True, inline=True)
-class _ToAst(Transformer):
-    """Builds AST nodes bottom-up, checking operand kinds (formula vs expression)."""
+class _Chain:
+    """A conjunction (disjunction) still being built: operands in a deque, so that a chain
+    of n operators costs O(n), not the O(n^2) of a new tuple per operator."""
+
+    __slots__ = ("cls", "operands", "span")
+
+    def __init__(self, cls: type, operands: deque, span: ast.Span | None) -> None:
+        self.cls = cls
+        self.operands = operands
+        self.span = span
+
+    def seal(self) -> ast.Formula:
+        return self.cls(tuple(self.operands), self.span)
+
+
+def _operands(node, cls: type) -> deque:
+    """The operands ``node`` contributes to a ``cls`` chain (its own, if it is one)."""
+    if isinstance(node, _Chain):
+        return node.operands
+    return deque(node.operands) if isinstance(node, cls) else deque([node])
+
+
+def _sealed(node):
+    """A finished node: a chain becomes its And or Or."""
+    return node.seal() if isinstance(node, _Chain) else node
+
+
+class _ToAst(Transformer_NonRecursive):
+    """Builds AST nodes bottom-up, checking operand kinds (formula vs expression).
+
+    Each rule's method is called as ``method(meta, *children)``.
+    """
 
     def __init__(self, text: str, source: str | None) -> None:
         super().__init__()
         self.text = text
         self.source = source
 
+    def _call_userfunc(self, tree, new_children=None):
+        # what lark's v_args(meta=True, inline=True) does, without a wrapper made per call
+        children = tree.children if new_children is None else new_children
+        method = getattr(self, str(tree.data), None)
+        if method is None:
+            return self.__default__(tree.data, children, tree.meta)
+        return method(tree.meta, *children)
+
     # -- helpers
     def _err(self, message: str, span: ast.Span | None) -> SpecError:
         return _located(message, span, self.text, self.source)
 
     def _formula(self, node, op: str):
+        node = _sealed(node)
         if isinstance(node, ast.Name):
             return ast.FormulaRef(node.name, node.span)
         if not isinstance(node, _FORMULA_LIKE):
@@ -322,6 +385,7 @@ class _ToAst(Transformer):
         return node
 
     def _expr(self, node, op: str):
+        node = _sealed(node)
         if isinstance(node, ast.FormulaRef):
             return ast.Name(node.name, node.span)
         if not isinstance(node, ast.EXPRESSION_TYPES):
@@ -486,11 +550,19 @@ class _ToAst(Transformer):
         return ast.Not(self._formula(a, "'not'"), _span_of(meta))
 
     def _nary(self, cls, op, meta, a, b):
-        a, b = self._formula(a, op), self._formula(b, op)
-        ops: list = []
-        for x in (a, b):
-            ops.extend(x.operands if isinstance(x, cls) else [x])
-        return cls(tuple(ops), _span_of(meta))
+        # Chains of the same operator merge (grouped ones too: (a and b) and c has three
+        # operands); the larger chain absorbs the smaller, so any nesting costs O(n log n).
+        a = a if isinstance(a, _Chain) and a.cls is cls else self._formula(a, op)
+        b = b if isinstance(b, _Chain) and b.cls is cls else self._formula(b, op)
+        left = _operands(a, cls)
+        right = _operands(b, cls)
+        if len(left) >= len(right):
+            left.extend(right)
+            merged = left
+        else:
+            right.extendleft(reversed(left))
+            merged = right
+        return _Chain(cls, merged, _span_of(meta))
 
     def and_(self, meta, a, b):
         return self._nary(ast.And, "'and'", meta, a, b)
