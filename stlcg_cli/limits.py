@@ -50,9 +50,18 @@ SEED_MAX = 2**63 - 1
 BATCH_BYTES = 4 * 2**30
 #: Nesting depth of one formula: operators inside operators, arithmetic included
 #: (``x1 + x2 + ... + x300`` is 300 deep; ``a and b and ... and z`` is 2 deep, being one
-#: n-ary conjunction). Every pass over a formula recurses once per level, so deeper
-#: formulas are refused with the position where the limit is passed.
-NESTING_DEPTH = 1000
+#: n-ary conjunction). Every pass over a formula (evaluation, printing, hashing, JAX
+#: compilation) recurses a few Python frames per level, so deeper formulas are refused, at the
+#: position where the limit is passed, rather than overflow Python's default recursion limit
+#: of 1,000 frames. 200 is also CPython's own limit on nested brackets.
+NESTING_DEPTH = 200
+#: Nodes of one formula, counting a named formula once per use (names and numbers included):
+#: a 100,000-operator conjunction of comparisons has about 400,000.
+FORMULA_NODES = 2_000_000
+#: The smooth semantics' k: (0, SMOOTHING_MAX]. Smooth robustness is (1/k) logsumexp(k x),
+#: computed on k x with +-1e30 standing for +-inf; past k = 1e6 a robustness of -1e24 already
+#: reads as -inf, and at k = 1e31 a violated spec can print 'inf (satisfied)'.
+SMOOTHING_MAX = 1e6
 #: Characters of a message's quoted user text (a 1 MB token is shown clipped).
 QUOTE_CHARS = 80
 
@@ -70,6 +79,16 @@ def check_seed(value: int, option: str = "--seed") -> int:
     """A seed in 0..SEED_MAX, else a SpecError."""
     if not 0 <= value <= SEED_MAX:
         raise SpecError(f"{option} must be an integer in 0..{SEED_MAX}, got {value}")
+    return value
+
+
+def check_smoothing(value: float, option: str = "--smoothing") -> float:
+    """``value`` if it is a smoothing k in (0, SMOOTHING_MAX], else a SpecError naming it."""
+    if not 0 < value <= SMOOTHING_MAX:  # NaN fails too
+        raise SpecError(
+            f"{option} must be a number in (0, {SMOOTHING_MAX:g}] (the smooth semantics' k), "
+            f"got {value:g}"
+        )
     return value
 
 
@@ -94,24 +113,57 @@ def check_nesting(
     node: object,
     error: Callable[[str, object], SpecError],
     limit: int | None = None,
+    nodes: int | None = None,
 ) -> None:
-    """Raise ``error(message, span)`` if a formula or expression nests deeper than ``limit``
-    (default :data:`NESTING_DEPTH`); ``span`` is the first node past the limit (or the nearest
-    enclosing node with a span). Iterative, so it is safe on any depth.
+    """Raise ``error(message, span)`` if a formula nests more than ``limit`` operators deep
+    (default :data:`NESTING_DEPTH`; names and numbers are not operators) or, counting a shared
+    sub-formula once per use, holds more than ``nodes`` nodes (default :data:`FORMULA_NODES`).
+
+    ``span`` locates the operator where the depth limit is passed (or the nearest enclosing
+    node with a span). Iterative and linear in the distinct nodes, so it is safe on any input,
+    including named formulas that reuse each other (a DAG whose tree is exponentially large).
     """
     limit = NESTING_DEPTH if limit is None else limit
-    stack: list[tuple[object, int, object]] = [(node, 1, None)]
+    nodes = FORMULA_NODES if nodes is None else nodes
+    measured: dict[int, tuple[int, int]] = {}  # id -> (height, tree size)
+    stack: list[tuple[object, bool]] = [(node, False)]
     while stack:
-        current, depth, outer_span = stack.pop()
-        span = getattr(current, "span", None) or outer_span
-        if depth > limit:
-            raise error(
-                f"the formula nests more than {limit:,} operators deep here (the limit); "
-                "split it into named formulas or sub-expressions",
-                span,
-            )
-        for value in _node_children(current):
-            stack.append((value, depth + 1, span))
+        current, expanded = stack.pop()
+        if id(current) in measured:
+            continue
+        children = _node_children(current)
+        if not expanded:
+            stack.append((current, True))
+            stack.extend((c, False) for c in children if id(c) not in measured)
+            continue
+        if children:
+            height = 1 + max(measured[id(c)][0] for c in children)
+            size = 1 + sum(measured[id(c)][1] for c in children)
+        else:
+            height, size = 0, 1
+        measured[id(current)] = (height, size)
+    height, size = measured[id(node)]
+    if height > limit:
+        raise error(
+            f"the formula nests more than {limit:,} operators deep here (the limit); flatten "
+            "it (a chain of 'and' or 'or' is one level) or split the arithmetic",
+            _deep_span(node, measured, limit),
+        )
+    if size > nodes:
+        raise error(
+            f"the formula expands to {size:,} nodes, above the limit of {nodes:,} (a named "
+            "formula is copied at every use)",
+            getattr(node, "span", None),
+        )
+
+
+def _deep_span(node: object, measured: dict[int, tuple[int, int]], limit: int) -> object:
+    """The span of the operator ``limit`` levels down the deepest path from ``node``."""
+    span = getattr(node, "span", None)
+    for _ in range(limit):
+        node = max(_node_children(node), key=lambda c: measured[id(c)][0])
+        span = getattr(node, "span", None) or span
+    return span
 
 
 def _node_children(node: object) -> list[object]:

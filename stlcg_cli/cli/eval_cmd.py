@@ -88,8 +88,10 @@ def eval_(
             f"the spec reads signal '{name}' but {data.source} has no such column"
             f"{did_you_mean(name, columns)}; its columns: {', '.join(data.signals)}"
         )
-    if smoothing is not None and not (smoothing > 0 and math.isfinite(smoothing)):
-        raise SpecError(f"--smoothing must be a positive number, got {smoothing:g}")
+    if smoothing is not None:
+        from ..limits import check_smoothing
+
+        check_smoothing(smoothing)
 
     if smoothing is None:  # exact: NumPy, no JAX start-up or compilation
         from ..stl.numpy_eval import evaluate

@@ -21,7 +21,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..dynamics.base import Model
 from ..dynamics.registry import get_model
 from ..errors import SpecError, did_you_mean
-from ..limits import COUNTS, HORIZON_STEPS, SEED_MAX
+from ..limits import COUNTS, HORIZON_STEPS, SEED_MAX, check_nesting
 from ..stl import ast
 from ..stl.analysis import interval_steps
 from ..stl.desugar import resolve_groups
@@ -250,6 +250,8 @@ class _Reader:
             self.check_intervals(p, dt)
         formulas = self.resolve(parsed)
         spec_formula = resolve_references(spec.formula, formulas)
+        # named formulas nest and repeat once resolved: the spec as a whole must fit the limits
+        check_nesting(spec_formula, lambda message, span: self.err(message, spec_node))
         design = self.design(top["design"][1], model, steps)
         exogenous = self.exogenous(top.get("exogenous"), model, fixed_nodes)
         cost = self.cost(top.get("cost"), model)

@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import SpecError
-from ..limits import check_count
+from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
@@ -142,6 +142,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
         raise SpecError(f"mip_facets must be at least 4, got {settings.mip_facets}")
     if not settings.smoothing > 0:
         raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
+    check_smoothing(float(settings.smoothing), "smoothing")
     if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
         raise SpecError(f"constraint_weight must be a positive number, got "
                         f"{settings.constraint_weight}")

@@ -86,6 +86,9 @@ def make_problem(
     mission: Mission, smoothing: float, *, constraint_weight: float = CONSTRAINT_WEIGHT
 ) -> Problem:
     """Compile the mission's rollout, robustness, constraints and cost once."""
+    from ..limits import check_smoothing
+
+    check_smoothing(float(smoothing), "smoothing")
     rollout = rollout_fn(mission)
     exact = formula_fn(mission)
     smooth = formula_fn(mission, smoothing=smoothing)
