@@ -70,6 +70,17 @@ class SpecError(ValueError):
         return SpecError(self.message, text=text, line=new_line, column=new_col, source=source)
 
 
+class NumericalError(ArithmeticError):
+    """A computation gave NaN (or another value that is no verdict): exit 3, not a verdict.
+
+    ``str(error)`` names what failed and, when known, where (file:line:column and a caret).
+    """
+
+    def __init__(self, message: str) -> None:
+        self.message = message
+        super().__init__(message)
+
+
 def did_you_mean(name: str, candidates: list[str] | tuple[str, ...] | set[str]) -> str:
     """A ' (did you mean X?)' suffix naming the closest candidate, or '' if none is close."""
     import difflib

@@ -102,6 +102,12 @@ def eval_(
     else:
         values, parts = _smooth_robustness(formula, data.signals, dt, smoothing, text, source)
     rho0 = float(values[0])
+    if math.isnan(rho0):
+        from ..stl.diagnose import nan_error
+        from ..stl.numpy_eval import stack_signals
+
+        raise nan_error(formula, stack_signals(data.signals, names), names, dt, text=text,
+                        source=source)
     satisfied = rho0 > 0
     if as_json:
         from ..io import finite_or_none as json_value

@@ -12,7 +12,7 @@ from typing import Any, TypeVar
 
 import typer
 
-from ..errors import SpecError
+from ..errors import NumericalError, SpecError
 
 OK = 0  #: success; the spec is satisfied
 VIOLATED = 1  #: the spec is violated, or a counterexample was found
@@ -61,6 +61,10 @@ def handle_errors(fn: F) -> F:
             if debug_enabled():
                 traceback.print_exc()
             raise fail(str(err), BAD_INPUT) from None
+        except NumericalError as err:  # NaN: no verdict either way
+            if debug_enabled():
+                traceback.print_exc()
+            raise fail(str(err), FAILURE) from None
         except Exception as err:  # a bug or a numerical failure: say so, exit 3
             if debug_enabled():
                 traceback.print_exc()

@@ -64,6 +64,9 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     settings = FalsifySettings(budget=budget, restarts=restarts, iterations=iterations)
     theta = theta_arrays(loaded.theta)
     result = Falsifier(problem, settings)(theta, np.random.default_rng(seed))
+    from ..mission.nan import check_robustness
+
+    check_robustness(loaded.mission, theta, result.chi, result.rho, "the worst-case robustness")
     report = {
         "plan": str(plan_file),
         "mission": loaded.mission.name,

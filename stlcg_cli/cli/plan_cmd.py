@@ -118,6 +118,10 @@ def plan(
         raise fail("interrupted: no plan was written", INTERRUPTED) from None
     except Terminated:
         raise fail("terminated: no plan was written", TERMINATED) from None
+    from ..mission.nan import check_robustness
+
+    check_robustness(mission, result.theta, result.worst.chi, result.worst.rho,
+                     "the worst-case robustness")
     write_plan(result, target)
     doc = plan_document(result)
     if as_json:

@@ -108,6 +108,13 @@ def simulate(
         raise SpecError(f"a CSV holds one trajectory but {len(chis)} chi were given; "
                         "write .json instead")
     result = simulate(mission, theta, chis)
+    for b, rho in enumerate(np.asarray(result["robustness"])):
+        if math.isnan(float(rho)):
+            from ..stl.diagnose import nan_error
+
+            raise nan_error(mission.spec, np.asarray(result["table"][b]), table_names(mission),
+                            mission.dt, what=f"the robustness of run {b}",
+                            source=mission.source, definitions=mission.signals)
     runs = _runs(mission, space, chis, result, table_names(mission))
     if output is not None:
         from ..io import dumps, write_atomic

@@ -118,6 +118,10 @@ def _verify(
     fixed = jnp.asarray(np.stack([c for _, c in checks]))
     fixed_margins = np.asarray(margins(theta, fixed)).reshape(len(checks), len(cnames))
     fixed_rho = np.asarray(exact(theta, fixed))
+    from ..mission.nan import check_robustness
+
+    for i, (label, _) in enumerate(checks):
+        check_robustness(mission, theta, fixed[i], fixed_rho[i], f"the {label} robustness")
     fixed_smooth = np.asarray(smooth(theta, fixed))
     fixed_named = np.asarray(named(theta, fixed))
     report: dict = {"plan": str(plan_file), "mission": mission.name, "points": {}}
@@ -139,6 +143,10 @@ def _verify(
     all_chis, all_rho, all_named = np.asarray(fixed), fixed_rho, fixed_named
     if samples:
         rho = np.asarray(exact(theta, jnp.asarray(random_chis)))
+        if np.isnan(rho).any():
+            bad = int(np.flatnonzero(np.isnan(rho))[0])
+            check_robustness(mission, theta, random_chis[bad], rho[bad],
+                             f"the robustness of random sample {bad}")
         worst = int(np.argmin(rho))
         wchi = random_chis[worst]
         rollout = rollout_fn(mission)
