@@ -143,6 +143,42 @@ class LoadedPlan:
     source: str
 
 
+def _theta_array(raw: object, shape: tuple[int, ...], where: str) -> np.ndarray:
+    """A theta array of ``shape`` from JSON: nested lists of finite numbers, nothing else
+    (no strings, booleans or nulls that NumPy would quietly turn into numbers)."""
+    try:
+        cells = np.asarray(raw, dtype=object)
+    except (TypeError, ValueError):  # ragged lists
+        raise SpecError(f"{where} is not an array of shape {shape}") from None
+    if cells.shape != shape:
+        raise SpecError(f"{where} has shape {cells.shape}, the mission needs {shape}")
+    for index, cell in np.ndenumerate(cells):
+        if isinstance(cell, bool) or not isinstance(cell, (int, float)):
+            at = "".join(f"[{i}]" for i in index)
+            raise SpecError(f"{where}{at} must be a number, got {json.dumps(cell)[:40]}")
+    try:
+        value = cells.astype(float)
+    except OverflowError:  # an integer too large for a float
+        raise SpecError(f"{where} holds a number too large to represent") from None
+    if not np.all(np.isfinite(value)):
+        raise SpecError(f"{where} holds non-finite values")
+    return value
+
+
+def _check_in_box(value: np.ndarray, lower: np.ndarray, upper: np.ndarray, where: str) -> None:
+    """Refuse a theta outside the mission's design box (beyond a rounding tolerance)."""
+    slack = 1e-9 * np.maximum(1.0, np.abs(np.where(np.isfinite(lower), lower, 0.0)))
+    below = value < lower - slack
+    slack = 1e-9 * np.maximum(1.0, np.abs(np.where(np.isfinite(upper), upper, 0.0)))
+    above = value > upper + slack
+    bad = np.argwhere(below | above)
+    if bad.size:
+        index = tuple(int(i) for i in bad[0])
+        at = "".join(f"[{i}]" for i in index)
+        raise SpecError(f"{where}{at} = {value[index]:g} is outside the mission's design box "
+                        f"[{lower[index]:g}, {upper[index]:g}]")
+
+
 def load_plan(path: str | Path) -> LoadedPlan:
     """Read and check a plan file; SpecError (exit 2) for anything corrupt or inconsistent."""
     path = Path(path)
@@ -173,14 +209,7 @@ def load_plan(path: str | Path) -> LoadedPlan:
     if not isinstance(theta_doc, dict) or set(theta_doc) != set(space.init):
         raise SpecError(f"{source}: theta must hold exactly {', '.join(space.init)}")
     for key, expected in space.init.items():
-        try:
-            value = np.asarray(theta_doc[key], dtype=float)
-        except (TypeError, ValueError):
-            raise SpecError(f"{source}: theta['{key}'] is not an array of numbers") from None
-        if value.shape != expected.shape:
-            raise SpecError(f"{source}: theta['{key}'] has shape {value.shape}, the mission "
-                            f"needs {expected.shape}")
-        if not np.all(np.isfinite(value)):
-            raise SpecError(f"{source}: theta['{key}'] holds non-finite values")
+        value = _theta_array(theta_doc[key], expected.shape, f"{source}: theta['{key}']")
+        _check_in_box(value, space.lower[key], space.upper[key], f"{source}: theta['{key}']")
         theta[key] = value
     return LoadedPlan(mission, theta, doc, source)
