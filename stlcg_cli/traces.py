@@ -11,6 +11,7 @@ import numpy as np
 
 from .errors import SpecError
 from .io import read_text_file
+from .limits import clip_quote
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,8 @@ def load_trace_csv(path: str | Path, *, uniform: bool = True) -> Trace:
     path = Path(path)
     source = str(path)
     text = read_text_file(path, "trace file")
+    if text.startswith("\ufeff"):  # a UTF-8 byte-order mark (Excel writes one) is no column
+        text = text[1:]
     quick = _load_plain_csv(text, source, uniform)
     return quick if quick is not None else _load_checked_csv(text, source, uniform)
 
@@ -80,8 +83,23 @@ def _load_plain_csv(text: str, source: str, uniform: bool = True) -> Trace | Non
 
 def _load_checked_csv(text: str, source: str, uniform: bool = True) -> Trace:
     """Read a CSV cell by cell, raising a located SpecError at the first bad input."""
-    rows = list(csv.reader(text.splitlines()))
     lines = text.splitlines()
+    # rows with the physical line each starts on: a quoted cell may span lines
+    rows: list[list[str]] = []
+    starts: list[int] = []
+    reader = csv.reader(lines)
+    read = 0
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as err:
+            raise SpecError(f"malformed CSV: {err}", text=text, line=reader.line_num,
+                            column=1, source=source) from None
+        rows.append(row)
+        starts.append(read + 1)
+        read = reader.line_num
 
     def error(message: str, line: int, column: int = 1) -> SpecError:
         return SpecError(message, text=text, line=line, column=column, source=source)
@@ -91,38 +109,40 @@ def _load_checked_csv(text: str, source: str, uniform: bool = True) -> Trace:
         raise SpecError("the trace file is empty: it needs a header row and samples",
                         source=source)
     header = [c.strip() for c in rows[header_at]]
+    head_line = starts[header_at]
     for j, name in enumerate(header):
         if not name:
             raise error(
-                "empty column name in the header", header_at + 1, _column(lines[header_at], j)
+                "empty column name in the header", head_line, _column(lines[head_line - 1], j)
             )
         if header.index(name) != j:
-            raise error(f"column '{name}' appears twice in the header", header_at + 1,
-                        _column(lines[header_at], j))
+            raise error(f"column '{name}' appears twice in the header", head_line,
+                        _column(lines[head_line - 1], j))
     values: list[list[float]] = []
     line_of_sample: list[int] = []
     for i in range(header_at + 1, len(rows)):
         row = rows[i]
+        line = starts[i]
         if not any(c.strip() for c in row):
             continue
         if len(row) != len(header):
             raise error(f"row has {len(row)} values but the header names {len(header)} columns",
-                        i + 1)
+                        line)
         parsed = []
         for j, cell in enumerate(row):
             try:
                 value = float(cell)
             except ValueError:
-                raise error(f"'{cell.strip()}' in column '{header[j]}' is not a number",
-                            i + 1, _column(lines[i], j)) from None
+                raise error(f"'{clip_quote(cell.strip())}' in column '{header[j]}' is not a "
+                            "number", line, _column(lines[line - 1], j)) from None
             if not math.isfinite(value):
-                raise error(f"column '{header[j]}' holds {cell.strip()}; values must be finite",
-                            i + 1, _column(lines[i], j))
+                raise error(f"column '{header[j]}' holds {clip_quote(cell.strip())}; values "
+                            "must be finite", line, _column(lines[line - 1], j))
             parsed.append(value)
         values.append(parsed)
-        line_of_sample.append(i + 1)
+        line_of_sample.append(line)
     if not values:
-        raise error("the trace has a header but no samples", header_at + 1)
+        raise error("the trace has a header but no samples", head_line)
     table = np.asarray(values, dtype=float)
     signals = {name: table[:, j] for j, name in enumerate(header)}
     dt = None

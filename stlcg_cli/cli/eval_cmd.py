@@ -190,5 +190,6 @@ def _resolve_dt(flag: float | None, from_file: float | None, source: str, n: int
     if from_file is not None:
         return from_file
     if n == 1:
-        return 1.0
+        raise SpecError(f"{source} has a single sample, which gives no sample time: give it "
+                        "with --dt")
     raise SpecError(f"{source} has no t column: give the sample time with --dt")

@@ -32,15 +32,47 @@ def parse_assignments(items: list[str]) -> dict[str, float]:
     return out
 
 
+class _NonFinite(Exception):
+    def __init__(self, literal: str) -> None:
+        self.literal = literal
+
+
+def _refuse_constant(literal: str) -> float:
+    raise _NonFinite(literal)
+
+
+def _finite_float(literal: str) -> float:
+    value = float(literal)
+    if not math.isfinite(value):  # 1e999
+        raise _NonFinite(literal)
+    return value
+
+
+def _non_finite_error(path: Path, text: str, literal: str) -> SpecError:
+    """A located error for the first NaN, Infinity or overflowing number in a chi file."""
+    import re
+
+    from ..limits import clip_quote
+
+    found = re.search(r"(?<![\w.\"])" + re.escape(literal) + r"(?![\w.\"])", text)
+    start = found.start() if found else 0
+    line = text.count("\n", 0, start) + 1
+    column = start - (text.rfind("\n", 0, start) + 1) + 1
+    return SpecError(f"{clip_quote(literal)} is not a finite number; chi values must be finite",
+                     text=text, line=line, column=column, source=str(path))
+
+
 def read_chi_file(path: Path) -> list[dict[str, object]]:
     """A JSON list of objects mapping exogenous names to values."""
     from ..io import read_text_file
 
     text = read_text_file(path, "chi file")
     try:
-        data = json.loads(text)
+        data = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
     except json.JSONDecodeError as err:
         raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
+    except _NonFinite as bad:
+        raise _non_finite_error(path, text, bad.literal) from None
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
         raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "
                         '[{"px": 11.0, "vy": -0.5}]')

@@ -241,11 +241,11 @@ def test_dt_must_be_positive_and_finite(trace, value):
     bad(invoke("F x > 0", "--trace", trace("x\n1\n2\n"), "--dt", value), "--dt must be a positive")
 
 
-@pytest.mark.parametrize("value", ["0", "-2", "inf"])
-def test_smoothing_must_be_positive_and_finite(trace, value):
+@pytest.mark.parametrize("value", ["0", "-2", "inf", "nan", "1e31", "1000001"])
+def test_smoothing_must_be_in_its_range(trace, value):
     bad(
         invoke("F x > 0", "--trace", trace(), "--smoothing", value),
-        "--smoothing must be a positive",
+        "--smoothing must be a number in (0, 1e+06]",
     )
 
 
