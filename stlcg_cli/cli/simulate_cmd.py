@@ -32,19 +32,19 @@ def parse_assignments(items: list[str]) -> dict[str, float]:
     return out
 
 
-class _NonFinite(Exception):
+class _NonFiniteError(Exception):
     def __init__(self, literal: str) -> None:
         self.literal = literal
 
 
 def _refuse_constant(literal: str) -> float:
-    raise _NonFinite(literal)
+    raise _NonFiniteError(literal)
 
 
 def _finite_float(literal: str) -> float:
     value = float(literal)
     if not math.isfinite(value):  # 1e999
-        raise _NonFinite(literal)
+        raise _NonFiniteError(literal)
     return value
 
 
@@ -71,7 +71,7 @@ def read_chi_file(path: Path) -> list[dict[str, object]]:
         data = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
     except json.JSONDecodeError as err:
         raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
-    except _NonFinite as bad:
+    except _NonFiniteError as bad:
         raise _non_finite_error(path, text, bad.literal) from None
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
         raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "

@@ -1,0 +1,110 @@
+"""Odd CSVs, chi files and plan files: read correctly or refused with a location (exit 2)."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from stlcg_cli.errors import SpecError
+from stlcg_cli.traces import load_trace_csv
+
+
+def test_a_utf8_bom_does_not_hide_the_t_column(tmp_path):
+    path = tmp_path / "bom.csv"
+    path.write_bytes(b"\xef\xbb\xbft,x\n0,1\n0.5,2\n")
+    trace = load_trace_csv(path)
+    assert list(trace.signals) == ["t", "x"] and trace.dt == 0.5
+
+
+def test_lines_are_physical_after_a_multi_line_quoted_header(tmp_path):
+    path = tmp_path / "ml.csv"
+    path.write_text('t,"x\ny"\n0,1\n0.5,oops\n')
+    with pytest.raises(SpecError) as info:
+        load_trace_csv(path)
+    assert (info.value.line, info.value.column) == (4, 5)
+
+
+def test_a_single_sample_needs_dt(tmp_path):
+    from typer.testing import CliRunner
+
+    from stlcg_cli.cli.app import app
+
+    path = tmp_path / "one.csv"
+    path.write_text("t,x\n0,1\n")
+    result = CliRunner().invoke(app, ["eval", "x > 0", "--trace", str(path)])
+    assert result.exit_code == 2 and "--dt" in result.output
+    result = CliRunner().invoke(app, ["eval", "x > 0", "--trace", str(path), "--dt", "0.1"])
+    assert result.exit_code == 0
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity", "1e999"])
+def test_a_chi_file_refuses_non_finite_numbers_with_their_place(tmp_path, literal):
+    from stlcg_cli.cli.simulate_cmd import read_chi_file
+
+    path = tmp_path / "chi.json"
+    path.write_text('[{"px": 0.5},\n  {"px": ' + literal + "}]")
+    with pytest.raises(SpecError) as info:
+        read_chi_file(path)
+    assert (info.value.line, info.value.column) == (2, 10)
+    assert literal in info.value.message
+
+
+# ----------------------------------------------------------------------------- plan files
+
+MISSION = "specs/reach-avoid-2d.yaml"
+
+
+@pytest.fixture(scope="module")
+def plan_doc():
+    from pathlib import Path
+
+    from stlcg_cli.mission.loader import parse_mission
+    from stlcg_cli.mission.spaces import design_space
+    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
+
+    text = (Path(__file__).resolve().parents[1] / MISSION).read_text()
+    space = design_space(parse_mission(text, MISSION))
+    return {"schema_version": SCHEMA_VERSION,
+            "mission": {"text": text, "sha256": mission_digest(text)},
+            "theta": {k: v.tolist() for k, v in space.init.items()}}
+
+
+def _load(tmp_path, doc):
+    from stlcg_cli.planning.planfile import load_plan
+
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(doc))
+    return load_plan(path)
+
+
+def test_a_good_plan_file_loads(tmp_path, plan_doc):
+    loaded = _load(tmp_path, plan_doc)
+    np.testing.assert_array_equal(loaded.theta["K"], np.asarray(plan_doc["theta"]["K"]))
+
+
+@pytest.mark.parametrize("cell, fragment", [
+    ("1.5", "must be a number"),
+    (True, "must be a number"),
+    (None, "must be a number"),
+    ([1, 2], "must be a number"),
+    (1e6, "outside the mission's design box"),
+    (-10.5, "outside the mission's design box"),
+    (10**400, "too large"),
+])
+def test_bad_theta_cells_are_refused(tmp_path, plan_doc, cell, fragment):
+    doc = copy.deepcopy(plan_doc)
+    doc["theta"]["K"][1][2] = cell
+    with pytest.raises(SpecError) as info:
+        _load(tmp_path, doc)
+    assert fragment in info.value.message
+    assert "theta['K'][1][2]" in info.value.message
+
+
+def test_a_ragged_theta_is_refused(tmp_path, plan_doc):
+    doc = copy.deepcopy(plan_doc)
+    doc["theta"]["K"][1] = [1.0]
+    with pytest.raises(SpecError, match="shape"):
+        _load(tmp_path, doc)
