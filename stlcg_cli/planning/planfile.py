@@ -152,16 +152,17 @@ def _theta_array(raw: object, shape: tuple[int, ...], where: str) -> np.ndarray:
         raise SpecError(f"{where} is not an array of shape {shape}") from None
     if cells.shape != shape:
         raise SpecError(f"{where} has shape {cells.shape}, the mission needs {shape}")
+    value = np.empty(shape, dtype=float)
     for index, cell in np.ndenumerate(cells):
+        at = "".join(f"[{i}]" for i in index)
         if isinstance(cell, bool) or not isinstance(cell, (int, float)):
-            at = "".join(f"[{i}]" for i in index)
             raise SpecError(f"{where}{at} must be a number, got {json.dumps(cell)[:40]}")
-    try:
-        value = cells.astype(float)
-    except OverflowError:  # an integer too large for a float
-        raise SpecError(f"{where} holds a number too large to represent") from None
-    if not np.all(np.isfinite(value)):
-        raise SpecError(f"{where} holds non-finite values")
+        try:
+            value[index] = float(cell)
+        except OverflowError:  # an integer too large for a float
+            raise SpecError(f"{where}{at} is too large to represent") from None
+        if not np.isfinite(value[index]):
+            raise SpecError(f"{where}{at} is {cell}, not a finite number")
     return value
 
 
