@@ -7,6 +7,7 @@ disturbance, T x n_w numbers in time-major order. Each has box bounds.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import jax
@@ -160,14 +161,14 @@ def chi_from_values(
         elif key in channels:
             n_ch = len(channels)
             idx = [head + k * n_ch + channels[key] for k in range(space.steps)]
-            arr = np.asarray(value, dtype=float) if not isinstance(value, (int, float)) else None
-            if arr is None:
+            if not isinstance(value, (list, tuple, np.ndarray)):
                 vals = np.full(space.steps, _number(value, key, prefix))
-            elif arr.shape == (space.steps,):
-                vals = arr
+            elif len(value) == space.steps:
+                vals = np.asarray([_number(v, f"{key}[{k}]", prefix)
+                                   for k, v in enumerate(value)])
             else:
                 raise SpecError(f"{prefix}disturbance '{key}' needs one number or a list of "
-                                f"{space.steps} numbers, got shape {arr.shape}")
+                                f"{space.steps} numbers, got a list of {len(value)}")
         else:
             known = [*scalars, *channels]
             raise SpecError(f"{prefix}'{key}' is not an exogenous parameter of this mission"
@@ -183,9 +184,16 @@ def chi_from_values(
 
 
 def _number(value: object, key: str, prefix: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            return float(value)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            raise SpecError(f"{prefix}value of '{key}' must be a number, got {value!r}") from None
-    return float(value)
+    """A finite number (a number, or text such as '0.5' from the command line)."""
+    from ..limits import clip_quote
+
+    shown = clip_quote(repr(value))
+    if isinstance(value, bool):
+        raise SpecError(f"{prefix}value of '{key}' must be a number, got {shown}")
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        raise SpecError(f"{prefix}value of '{key}' must be a number, got {shown}") from None
+    if not math.isfinite(number):
+        raise SpecError(f"{prefix}value of '{key}' must be a finite number, got {shown}")
+    return number

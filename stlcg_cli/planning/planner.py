@@ -133,22 +133,37 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
                         f"got '{settings.objective}'")
     for name in ("initial_examples", "max_rounds", "inner_iterations", "dr_examples",
                  "adversary_budget", "adversary_restarts", "adversary_iterations"):
+        label = _setting_label(name)
         if int(getattr(settings, name)) < 1:
-            raise SpecError(f"{name} must be at least 1, got {getattr(settings, name)}")
-        check_count(name, int(getattr(settings, name)))
+            raise SpecError(f"{label} must be at least 1, got {getattr(settings, name)}")
+        check_count(name, int(getattr(settings, name)), option=label)
     if not settings.mip_time_limit > 0:
-        raise SpecError(f"mip_time_limit must be positive, got {settings.mip_time_limit}")
+        raise SpecError(f"{_setting_label('mip_time_limit')} must be positive, got "
+                        f"{settings.mip_time_limit}")
     if int(settings.mip_facets) < 4:
-        raise SpecError(f"mip_facets must be at least 4, got {settings.mip_facets}")
-    if not settings.smoothing > 0:
-        raise SpecError(f"smoothing must be positive, got {settings.smoothing}")
-    check_smoothing(float(settings.smoothing), "smoothing")
+        raise SpecError(f"{_setting_label('mip_facets')} must be at least 4, got "
+                        f"{settings.mip_facets}")
+    check_smoothing(float(settings.smoothing), _setting_label("smoothing"))
     if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
         raise SpecError(f"constraint_weight must be a positive number, got "
                         f"{settings.constraint_weight}")
     validate_search(settings.search_settings())
     check_count("starts", int(settings.starts))
     return settings
+
+
+#: The `stlplan plan` option of each planner setting that has one.
+_OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
+            "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
+            "smoothing": "--smoothing", "mip_time_limit": "--time-limit",
+            "mip_facets": "--facets", "starts": "--starts"}
+
+
+def _setting_label(name: str) -> str:
+    """A planner setting as messages name it: the mission's key and its option, if any."""
+    option = _OPTIONS.get(name)
+    where = option or "the mission's planner block"
+    return f"planner setting {name} ({where})"
 
 
 @dataclass

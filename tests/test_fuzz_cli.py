@@ -1,0 +1,313 @@
+"""Fuzzing the command line: random options, mutated missions, specs, CSVs and plan files.
+
+The contract every run must keep, whatever the input:
+
+* the exit code is 0, 1, 2, 3 or 4;
+* exit 2 says where: a ``file:line[:column]``, an option (``--dt``) or the input file's name;
+* exit 3 is a stated numerical failure, never an unexpected exception (the generic
+  "set STLPLAN_DEBUG=1 for a traceback" path means a bug);
+* no traceback is printed;
+* nothing is written except the output file the command line names, inside the run's folder;
+* the process's peak memory stays under :data:`PEAK_RSS`.
+
+Runs are in-process (Typer's CliRunner). For the commands that plan, simulate or certify,
+the expensive library call is replaced by a stub that stops the run once every input check
+has passed: those checks are what is fuzzed, cheaply. Examples are derandomised, so a
+failure reproduces.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import os
+import re
+import resource
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from stlcg_cli.cli.app import app
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSIONS = sorted(p for p in ROOT.glob("specs/**/*.yaml"))
+MISSION_TEXTS = [p.read_text(encoding="utf-8") for p in MISSIONS]
+#: Peak resident memory of the test process (JAX included) allowed during the fuzz.
+PEAK_RSS = 4 * 2**30
+
+#: STLPLAN_FUZZ_SCALE=N: N times the examples, freshly random (a soak); 1: derandomised.
+SCALE = int(os.environ.get("STLPLAN_FUZZ_SCALE", "1"))
+FUZZ = settings(derandomize=SCALE == 1, deadline=None, database=None,
+                suppress_health_check=list(HealthCheck))
+
+#: Values that go wrong in many ways: huge, tiny, negative, not numbers, not finite.
+NASTY = ["0", "-1", "1", "-0", "1e308", "1e999", "-1e999", "1e-320", "nan", "NaN", "inf",
+         "-inf", ".inf", ".nan", "abc", "", " ", "1_000", "0x10", "2**10", "9" * 400,
+         "1.5", "-2.5", "true", "null", "[]", "{}", "[1, 2]", "'x'", '"', "é", "\t",
+         "1e6", "1000001", "4097", "100000000000", "-9223372036854775809",
+         "9223372036854775808"]
+
+LOCATED = re.compile(r"\S+:\d+(:\d+)?:|--[a-z][a-z-]*|'[A-Z_]+'|\b[A-Z_]{3,}\b")
+
+
+class _Reached(BaseException):
+    """Raised by the stubs: every input check passed and the real work would start."""
+
+
+def _stub(*args, **kwargs):
+    raise _Reached()
+
+
+@pytest.fixture(autouse=True)
+def _cheap(monkeypatch, tmp_path_factory):
+    monkeypatch.setenv("STLPLAN_NO_CACHE", "1")
+    monkeypatch.setenv("STLPLAN_CACHE_DIR", str(tmp_path_factory.mktemp("jax-cache")))
+    monkeypatch.delenv("STLPLAN_DEBUG", raising=False)
+    import stlcg_cli.certify as certify
+    import stlcg_cli.mission.simulate as simulate
+    import stlcg_cli.planning.planner as planner
+    import stlcg_cli.planning.problem as problem
+
+    monkeypatch.setattr(problem, "make_problem", _stub)
+    monkeypatch.setattr(planner, "plan", _stub)
+    monkeypatch.setattr(simulate, "simulate", _stub)
+    monkeypatch.setattr(certify, "certify_plan", _stub)
+
+
+def _runner() -> CliRunner:
+    if "mix_stderr" in inspect.signature(CliRunner.__init__).parameters:
+        return CliRunner(mix_stderr=False)
+    return CliRunner()
+
+
+#: What the fuzz saw: runs, then exit codes (for the closing note; printed with -s).
+SEEN: dict[str, int] = {}
+
+
+def run(folder: Path, args: list[str], outputs: tuple[str, ...] = ()) -> int:
+    """Run ``stlplan args`` in ``folder`` and check the contract; the exit code."""
+    before = {p.name for p in folder.iterdir()}
+    here = os.getcwd()
+    os.chdir(folder)
+    try:
+        result = _runner().invoke(app, args)
+        code = result.exit_code
+        stdout, stderr = result.stdout, result.stderr
+        exception = result.exception
+    except _Reached:
+        code, stdout, stderr, exception = -1, "", "", None
+    finally:
+        os.chdir(here)
+    SEEN["runs"] = SEEN.get("runs", 0) + 1
+    SEEN[f"exit {code}"] = SEEN.get(f"exit {code}", 0) + 1
+    shown = f"args={args!r}\nstdout={stdout[-2000:]}\nstderr={stderr[-2000:]}"
+    assert "Traceback" not in stdout + stderr, shown
+    if exception is not None:
+        assert isinstance(exception, SystemExit), f"{exception!r}\n{shown}"
+    assert code in (-1, 0, 1, 2, 3, 4), shown
+    if code == 2:
+        named_file = any(a in stderr for a in args if "." in a and len(a) > 2)
+        assert LOCATED.search(stderr) or named_file, shown
+    if code == 3:
+        assert "STLPLAN_DEBUG" not in stderr, shown  # an unexpected exception: a bug
+    after = {p.name for p in folder.iterdir()}
+    assert after - before <= set(outputs), f"new files {after - before}\n{shown}"
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    assert peak < PEAK_RSS, f"peak memory {peak / 2**30:.1f} GiB\n{shown}"
+    return code
+
+
+# ----------------------------------------------------------------------------- mutations
+
+_TOKEN = re.compile(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|[^\sA-Za-z0-9]")
+_JUNK = [*list("[]{}:,'\"&*!|>-#\t\\%@`"), "\x00", "é", "\ufeff", "\r", "\n  ", ": :"]
+
+
+@st.composite
+def mutated(draw, texts: list[str], most: int = 3) -> str:
+    """One of ``texts`` with up to ``most`` random line, token or character edits."""
+    text = draw(st.sampled_from(texts))
+    for _ in range(draw(st.integers(1, most))):
+        lines = text.split("\n")
+        kind = draw(st.sampled_from(["delete", "duplicate", "swap", "token", "token",
+                                     "token", "junk", "truncate"]))
+        i = draw(st.integers(0, max(0, len(lines) - 1)))
+        if kind == "delete" and len(lines) > 1:
+            del lines[i]
+        elif kind == "duplicate":
+            lines.insert(i, lines[i])
+        elif kind == "swap":
+            j = draw(st.integers(0, max(0, len(lines) - 1)))
+            lines[i], lines[j] = lines[j], lines[i]
+        elif kind == "token":
+            matches = list(_TOKEN.finditer(text))
+            if matches:
+                m = draw(st.sampled_from(matches))
+                pool = NASTY + [x.group() for x in matches[:200]]
+                new = draw(st.sampled_from(pool))
+                text = text[:m.start()] + new + text[m.end():]
+                continue
+        elif kind == "junk":
+            pos = draw(st.integers(0, len(text)))
+            text = text[:pos] + draw(st.sampled_from(_JUNK)) + text[pos:]
+            continue
+        elif kind == "truncate":
+            text = text[:draw(st.integers(0, len(text)))]
+            continue
+        text = "\n".join(lines)
+    return text
+
+
+# ----------------------------------------------------------------------------- check
+
+
+@settings(FUZZ, max_examples=150 * SCALE)
+@given(mutated(MISSION_TEXTS))
+def test_check_on_mutated_missions(tmp_path_factory, text):
+    folder = tmp_path_factory.mktemp("check")
+    (folder / "m.yaml").write_text(text, encoding="utf-8", errors="surrogatepass")
+    run(folder, ["check", "m.yaml"])
+
+
+SPECS = [
+    "F[0, 2] x > 1 and G y < 3",
+    "G[0, 1] (x > 0 implies F[0, 0.5] y >= 1)",
+    "(x > 0 until[0, 1] y > 2) or not H[0, 1] x <= 0",
+    "abs(x - y) <= 0.5 iff O[0.5, 1] norm(x, y) > 1",
+    "always (x * 2 + y / 3 - sqrt(abs(y)) > min(x, y))",
+    "x > 0 since[0, 1s] y > 0 and eventually[100ms, 1] exp(x) < 10",
+]
+
+
+@st.composite
+def csv_text(draw) -> str:
+    """A small trace, often mangled: bad cells, ragged rows, odd headers, BOMs, quotes."""
+    header = draw(st.sampled_from([["t", "x", "y"], ["x", "y"], ["t", "x"], ["t", "x", "x"],
+                                   ["t", "x", "y", ""], ["\ufefft", "x", "y"]]))
+    rows = draw(st.integers(0, 6))
+    cells = st.one_of(
+        st.floats(allow_nan=False, allow_infinity=False, width=32).map(repr),
+        st.sampled_from([*NASTY, '"1"', '"a\nb"', "1,2"]),
+    )
+    body = []
+    for r in range(rows):
+        row = [str(r * 0.5) if name.endswith("t") else draw(cells) for name in header]
+        if draw(st.integers(0, 9)) == 0:
+            row = row[:-1]
+        body.append(",".join(row))
+    text = "\n".join([",".join(header), *body]) + "\n"
+    if draw(st.booleans()):
+        text = draw(mutated([text], most=2))
+    return text
+
+
+OPTION_VALUES = st.sampled_from([*NASTY, "0.5", "start", "all", "previous", "linear"])
+
+
+@settings(FUZZ, max_examples=200 * SCALE)
+@given(spec=st.one_of(st.sampled_from(SPECS), mutated(SPECS, most=2)), trace=csv_text(),
+       dt=st.one_of(st.none(), OPTION_VALUES), smoothing=st.one_of(st.none(), OPTION_VALUES),
+       at=st.one_of(st.none(), st.sampled_from(["start", "all", "end"])),
+       resample=st.one_of(st.none(), st.sampled_from(["refuse", "previous", "linear", "x"])),
+       as_json=st.booleans(), from_file=st.booleans())
+def test_eval_on_random_specs_traces_and_options(tmp_path_factory, spec, trace, dt, smoothing,
+                                                 at, resample, as_json, from_file):
+    folder = tmp_path_factory.mktemp("eval")
+    (folder / "t.csv").write_text(trace, encoding="utf-8", errors="surrogatepass")
+    args = ["eval"]
+    if from_file:
+        (folder / "s.stl").write_text(spec, encoding="utf-8", errors="surrogatepass")
+        args.append("@s.stl")
+    else:
+        args.append(spec)
+    args += ["--trace", "t.csv"]
+    for option, value in (("--dt", dt), ("--smoothing", smoothing), ("--at", at),
+                          ("--resample", resample)):
+        if value is not None:
+            args += [option, value]
+    if as_json:
+        args.append("--json")
+    if smoothing is not None and "x" not in trace:  # keep JAX compilations rare
+        return
+    run(folder, args)
+
+
+# ----------------------------------------------------------------------------- plan files
+
+
+def _plan_text(mission_text: str) -> str:
+    from stlcg_cli.mission.loader import parse_mission
+    from stlcg_cli.mission.spaces import design_space
+    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
+
+    space = design_space(parse_mission(mission_text, "m.yaml"))
+    return json.dumps({"schema_version": SCHEMA_VERSION,
+                       "mission": {"text": mission_text, "sha256": mission_digest(mission_text)},
+                       "theta": {k: v.tolist() for k, v in space.init.items()},
+                       "settings": {"smoothing": 1000.0}}, indent=1)
+
+
+PLAN_TEXTS = [_plan_text((ROOT / "specs/reach-avoid-2d.yaml").read_text())]
+
+COMMAND_OPTIONS = {
+    "verify": ["--chi", "--samples", "--seed", "--max-boxes", "--time-limit"],
+    "falsify": ["--budget", "--restarts", "--iterations", "--seed"],
+    "certify": ["--max-boxes", "--tolerance", "--time-limit", "--seed"],
+    "simulate": ["--chi"],
+    "plan": ["--method", "--seed", "--initial-examples", "--max-rounds", "--smoothing",
+             "--inner-iterations", "--objective", "--dr-examples", "--tolerance",
+             "--time-limit", "--facets", "--search", "--starts"],
+}
+
+
+@settings(FUZZ, max_examples=120 * SCALE)
+@given(command=st.sampled_from(sorted(COMMAND_OPTIONS)), data=st.data())
+def test_planning_commands_check_their_inputs(tmp_path_factory, command, data):
+    folder = tmp_path_factory.mktemp(command)
+    if command == "plan" or (command == "simulate" and data.draw(st.booleans())):
+        text = data.draw(st.one_of(st.sampled_from(MISSION_TEXTS[:3]),
+                                   mutated(MISSION_TEXTS[:3], most=1)))
+        name = "m.yaml"
+    else:
+        text = data.draw(st.one_of(st.sampled_from(PLAN_TEXTS), mutated(PLAN_TEXTS, most=2)))
+        name = "p.json"
+    (folder / name).write_text(text, encoding="utf-8", errors="surrogatepass")
+    args = [command, name]
+    outputs: tuple[str, ...] = ()
+    for option in data.draw(st.lists(st.sampled_from(COMMAND_OPTIONS[command]), max_size=3,
+                                     unique=True)):
+        value = data.draw(OPTION_VALUES)
+        if option == "--chi":
+            value = data.draw(st.sampled_from(["px", "py", "wx", "vx", "zz"])) + "=" + value
+        args += [option, value]
+    if data.draw(st.booleans()):
+        out = data.draw(st.sampled_from(["out.json", "out.csv", "sub/out.json", "../out.json",
+                                         name, "out.txt"]))
+        if command != "verify":
+            args += ["--output", out]
+            outputs = (out.split("/")[0],) if "/" not in out else ()
+    run(folder, args, outputs)
+
+
+@settings(FUZZ, max_examples=40 * SCALE)
+@given(rows=st.lists(st.dictionaries(st.sampled_from(["px", "py", "wx", "vx", "zz"]),
+                                     st.one_of(st.floats(), st.text(max_size=3),
+                                               st.booleans(), st.none(),
+                                               st.lists(st.floats(), max_size=3))),
+                     max_size=3),
+       raw=st.one_of(st.none(), st.sampled_from(NASTY)))
+def test_simulate_chi_files(tmp_path_factory, rows, raw):
+    folder = tmp_path_factory.mktemp("chi")
+    (folder / "m.yaml").write_text(MISSION_TEXTS[0], encoding="utf-8")
+    text = raw if raw is not None else json.dumps(rows)
+    (folder / "chi.json").write_text(text, encoding="utf-8")
+    run(folder, ["simulate", "m.yaml", "--chi-file", "chi.json"])
+
+
+def test_report_what_the_fuzz_saw(capsys):
+    # runs last in this file (pytest keeps file order): the counts for the closing note
+    with capsys.disabled():
+        print(f"\nfuzz: {SEEN}")
