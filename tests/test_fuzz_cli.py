@@ -188,18 +188,18 @@ def csv_text(draw) -> str:
     header = draw(st.sampled_from([["t", "x", "y"], ["x", "y"], ["t", "x"], ["t", "x", "x"],
                                    ["t", "x", "y", ""], ["\ufefft", "x", "y"]]))
     rows = draw(st.integers(0, 6))
-    cells = st.one_of(
-        st.floats(allow_nan=False, allow_infinity=False, width=32).map(repr),
-        st.sampled_from([*NASTY, '"1"', '"a\nb"', "1,2"]),
-    )
+    clean = draw(st.integers(0, 9)) < 6  # most traces are well formed, so specs get evaluated
+    numbers = st.floats(-1e3, 1e3, allow_nan=False, width=32).map(repr)
+    cells = numbers if clean else st.one_of(
+        numbers, st.sampled_from([*NASTY, '"1"', '"a\nb"', "1,2"]))
     body = []
     for r in range(rows):
         row = [str(r * 0.5) if name.endswith("t") else draw(cells) for name in header]
-        if draw(st.integers(0, 9)) == 0:
+        if not clean and draw(st.integers(0, 9)) == 0:
             row = row[:-1]
         body.append(",".join(row))
     text = "\n".join([",".join(header), *body]) + "\n"
-    if draw(st.booleans()):
+    if not clean and draw(st.booleans()):
         text = draw(mutated([text], most=2))
     return text
 
@@ -233,6 +233,32 @@ def test_eval_on_random_specs_traces_and_options(tmp_path_factory, spec, trace, 
     if smoothing is not None and "x" not in trace:  # keep JAX compilations rare
         return
     run(folder, args)
+
+
+# ----------------------------------------------------------------------------- the parser
+
+WORDS = ["x", "y", "1", "0.5", "1e308", "1e999", "and", "or", "not", "implies", "iff", "->",
+         "F", "G", "O", "H", "until", "since", "release", "U", "[0, 1]", "[1, 0]", "[0, inf]",
+         "[-1, 2]", "[0, 1 x]", "[0, 5min]", "(", ")", "(", ")", "<", "<=", ">", ">=", "==",
+         "!=", "=", "+", "-", "*", "/", "^", "abs(", "norm(", "min(", "log(", "foo(", ",",
+         "true", "false", "forall r in g:", "exists (a, b) in zip(g, g):", "inside(", "outside(",
+         "r", "g", "#", "\n", "@", "é", "inf"]
+
+
+@settings(FUZZ, max_examples=400 * SCALE)
+@given(st.lists(st.sampled_from(WORDS), min_size=1, max_size=40))
+def test_the_parser_returns_a_formula_or_a_located_error(words):
+    from stlcg_cli.errors import SpecError
+    from stlcg_cli.stl.parser import parse_formula
+
+    text = " ".join(words)
+    regions = {"r": {"ball": {"center": {"x": 0, "y": 0}, "radius": 1}}}
+    try:
+        parse_formula(text, {"f": parse_formula("x > 0")}, regions=regions,
+                      groups={"g": ["r"]})
+    except SpecError as err:
+        assert err.line is not None and err.column is not None, (text, str(err))
+    SEEN["parses"] = SEEN.get("parses", 0) + 1
 
 
 # ----------------------------------------------------------------------------- plan files
