@@ -21,7 +21,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..dynamics.base import Model
 from ..dynamics.registry import get_model
 from ..errors import SpecError, did_you_mean
-from ..limits import COUNTS, HORIZON_STEPS, SEED_MAX, check_nesting
+from ..limits import COUNTS, HORIZON_STEPS, SEED_MAX, check_nesting, check_smoothing
 from ..stl import ast
 from ..stl.analysis import interval_steps
 from ..stl.desugar import resolve_groups
@@ -1152,6 +1152,11 @@ class _Reader:
                 if limit is not None and isinstance(out[key], int) and out[key] > limit:
                     raise self.err(f"planner.{key} is {out[key]:,}, above the limit of "
                                    f"{limit:,}", f[key][1])
+        if "smoothing" in out:
+            try:
+                check_smoothing(float(out["smoothing"]), "planner.smoothing")
+            except SpecError as error:
+                raise self.err(error.message, f["smoothing"][1]) from None
         return out
 
     def _flag(self, node: Node, what: str) -> bool:
