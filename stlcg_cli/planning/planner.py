@@ -147,6 +147,8 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
         raise SpecError(f"constraint_weight must be a positive number, got "
                         f"{settings.constraint_weight}")
+    if int(settings.starts) < 1:
+        raise SpecError(f"{_setting_label('starts')} must be at least 1, got {settings.starts}")
     validate_search(settings.search_settings())
     check_count("starts", int(settings.starts))
     return settings
