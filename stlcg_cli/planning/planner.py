@@ -150,7 +150,7 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     if int(settings.starts) < 1:
         raise SpecError(f"{_setting_label('starts')} must be at least 1, got {settings.starts}")
     validate_search(settings.search_settings())
-    check_count("starts", int(settings.starts))
+    check_count("starts", int(settings.starts), option=_setting_label("starts"))
     return settings
 
 
