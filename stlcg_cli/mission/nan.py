@@ -35,7 +35,10 @@ def nan_error(mission: Mission, theta: Mapping[str, object], chi: object,
     from ..stl.diagnose import nan_error as formula_nan_error
     from .simulate import simulate, table_names
 
-    result = simulate(mission, theta, np.asarray(chi, dtype=float)[None])
+    import jax.numpy as jnp
+
+    arrays = {k: jnp.asarray(v) for k, v in theta.items()}
+    result = simulate(mission, arrays, np.asarray(chi, dtype=float)[None])
     return formula_nan_error(
         mission.spec, np.asarray(result["table"][0]), table_names(mission), mission.dt,
         what=what, source=mission.source, definitions=mission.signals,
