@@ -32,10 +32,10 @@ def check_robustness(
 def nan_error(mission: Mission, theta: Mapping[str, object], chi: object,
               what: str = "the robustness") -> NumericalError:
     """The NumericalError for a NaN robustness of ``theta`` at ``chi``, located."""
+    import jax.numpy as jnp
+
     from ..stl.diagnose import nan_error as formula_nan_error
     from .simulate import simulate, table_names
-
-    import jax.numpy as jnp
 
     arrays = {k: jnp.asarray(v) for k, v in theta.items()}
     result = simulate(mission, arrays, np.asarray(chi, dtype=float)[None])
