@@ -108,3 +108,13 @@ def test_a_ragged_theta_is_refused(tmp_path, plan_doc):
     doc["theta"]["K"][1] = [1.0]
     with pytest.raises(SpecError, match="shape"):
         _load(tmp_path, doc)
+
+
+def test_a_subnormal_dt_is_a_located_error_not_an_overflow():
+    from stlcg_cli.stl.analysis import interval_steps
+    from stlcg_cli.stl.parser import parse_formula
+
+    formula = parse_formula("F[0, 2] x > 1")
+    with pytest.raises(SpecError) as info:
+        interval_steps(formula.interval, 1e-320, text="F[0, 2] x > 1")
+    assert "too many steps" in info.value.message and info.value.line == 1

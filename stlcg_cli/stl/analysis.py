@@ -70,6 +70,15 @@ def interval_steps(interval: ast.Interval, dt: float, *, text: str | None = None
 
     def to_steps(value: float, which: str) -> int:
         ratio = value / dt
+        if not math.isfinite(ratio):  # a subnormal dt: 2 / 1e-320 overflows
+            span = interval.span
+            raise SpecError(
+                f"the interval's {which} bound {value:g} s is too many steps of the sample "
+                f"time dt = {dt:g} s to count",
+                text=text,
+                line=span.line if span else None,
+                column=span.column if span else None,
+            )
         steps = round(ratio)
         if abs(ratio - steps) > 1e-9 * max(1.0, abs(ratio)):
             span = interval.span
