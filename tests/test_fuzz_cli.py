@@ -66,15 +66,21 @@ def _cheap(monkeypatch, tmp_path_factory):
     monkeypatch.setenv("STLPLAN_NO_CACHE", "1")
     monkeypatch.setenv("STLPLAN_CACHE_DIR", str(tmp_path_factory.mktemp("jax-cache")))
     monkeypatch.delenv("STLPLAN_DEBUG", raising=False)
-    import stlcg_cli.certify as certify
-    import stlcg_cli.mission.simulate as simulate
-    import stlcg_cli.planning.planner as planner
-    import stlcg_cli.planning.problem as problem
+    import importlib
 
-    monkeypatch.setattr(problem, "make_problem", _stub)
-    monkeypatch.setattr(planner, "plan", _stub)
-    monkeypatch.setattr(simulate, "simulate", _stub)
-    monkeypatch.setattr(certify, "certify_plan", _stub)
+    # every place the expensive calls are looked up from (module attributes at call time)
+    for module, name in [("stlcg_cli.planning.problem", "make_problem"),
+                         ("stlcg_cli.planning.verify", "make_problem"),
+                         ("stlcg_cli.planning.planner", "plan"),
+                         ("stlcg_cli.mission.simulate", "simulate"),
+                         ("stlcg_cli.certify.search", "certify_plan"),
+                         ("stlcg_cli.planning.verify", "certify_plan")]:
+        try:
+            target = importlib.import_module(module)
+        except ImportError:
+            continue
+        if hasattr(target, name):
+            monkeypatch.setattr(target, name, _stub)
 
 
 def _runner() -> CliRunner:

@@ -42,7 +42,7 @@ def test_a_single_sample_needs_dt(tmp_path):
 
 @pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity", "1e999"])
 def test_a_chi_file_refuses_non_finite_numbers_with_their_place(tmp_path, literal):
-    from stlcg_cli.cli.simulate_cmd import read_chi_file
+    from stlcg_cli.cli._common import read_chi_file
 
     path = tmp_path / "chi.json"
     path.write_text('[{"px": 0.5},\n  {"px": ' + literal + "}]")

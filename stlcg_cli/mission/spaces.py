@@ -8,6 +8,7 @@ disturbance, T x n_w numbers in time-major order. Each has box bounds.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import jax
@@ -18,6 +19,11 @@ from ..errors import SpecError, did_you_mean
 from .model import Mission, knot_count
 
 Theta = dict[str, jax.Array]
+
+
+def theta_arrays(theta: Mapping[str, object]) -> Theta:
+    """A design as float64 JAX arrays (from a plan file's lists, NumPy arrays or scalars)."""
+    return {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
 
 
 @dataclass(frozen=True)
@@ -93,16 +99,22 @@ def exogenous_space(mission: Mission) -> ExogenousSpace:
     for name, box in ex.initial_state.items():
         state_index.append(model.states.index(name))
         names.append(name)
-        lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+        lo.append(box.lo)
+        hi.append(box.hi)
+        nom.append(box.nominal)
     for name, box in ex.params.items():
         names.append(name)
-        lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+        lo.append(box.lo)
+        hi.append(box.hi)
+        nom.append(box.nominal)
     channels = [c for c in model.disturbances if c in ex.disturbance]
     for k in range(mission.steps if channels else 0):
         for c in channels:
             box = ex.disturbance[c]
             names.append(f"{c}[{k}]")
-            lo.append(box.lo), hi.append(box.hi), nom.append(box.nominal)
+            lo.append(box.lo)
+            hi.append(box.hi)
+            nom.append(box.nominal)
     return ExogenousSpace(
         names=tuple(names),
         lower=np.asarray(lo, float),
