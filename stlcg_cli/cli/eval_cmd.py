@@ -88,8 +88,10 @@ def eval_(
             f"the spec reads signal '{name}' but {data.source} has no such column"
             f"{did_you_mean(name, columns)}; its columns: {', '.join(data.signals)}"
         )
-    if smoothing is not None and not (smoothing > 0 and math.isfinite(smoothing)):
-        raise SpecError(f"--smoothing must be a positive number, got {smoothing:g}")
+    if smoothing is not None:
+        from ..limits import check_smoothing
+
+        check_smoothing(smoothing)
 
     if smoothing is None:  # exact: NumPy, no JAX start-up or compilation
         from ..stl.numpy_eval import evaluate
@@ -100,6 +102,12 @@ def eval_(
     else:
         values, parts = _smooth_robustness(formula, data.signals, dt, smoothing, text, source)
     rho0 = float(values[0])
+    if math.isnan(rho0):
+        from ..stl.diagnose import nan_error
+        from ..stl.numpy_eval import stack_signals
+
+        raise nan_error(formula, stack_signals(data.signals, names), names, dt, text=text,
+                        source=source)
     satisfied = rho0 > 0
     if as_json:
         from ..io import finite_or_none as json_value
@@ -182,5 +190,6 @@ def _resolve_dt(flag: float | None, from_file: float | None, source: str, n: int
     if from_file is not None:
         return from_file
     if n == 1:
-        return 1.0
+        raise SpecError(f"{source} has a single sample, which gives no sample time: give it "
+                        "with --dt")
     raise SpecError(f"{source} has no t column: give the sample time with --dt")

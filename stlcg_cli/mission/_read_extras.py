@@ -9,7 +9,7 @@ from yaml.nodes import Node
 
 from ..dynamics.base import Model
 from ..errors import SpecError, did_you_mean
-from ..limits import COUNTS, SEED_MAX
+from ..limits import COUNTS, SEED_MAX, check_smoothing
 from ..stl import ast
 from ..stl.parser import (
     parse_expression,
@@ -191,6 +191,11 @@ class ExtraSections(ReaderBase):
                 if limit is not None and isinstance(out[key], int) and out[key] > limit:
                     raise self.err(f"planner.{key} is {out[key]:,}, above the limit of "
                                    f"{limit:,}", f[key][1])
+        if "smoothing" in out:
+            try:
+                check_smoothing(float(out["smoothing"]), "planner.smoothing")
+            except SpecError as error:
+                raise self.err(error.message, f["smoothing"][1]) from None
         return out
 
     def _flag(self, node: Node, what: str) -> bool:

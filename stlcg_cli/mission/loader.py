@@ -21,7 +21,7 @@ from yaml.nodes import MappingNode, Node
 from ..dynamics.base import Model
 from ..dynamics.registry import get_model
 from ..errors import SpecError, did_you_mean
-from ..limits import HORIZON_STEPS
+from ..limits import HORIZON_STEPS, check_nesting
 from ..stl.parser import (
     resolve_references,
 )
@@ -108,6 +108,8 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
             self.check_intervals(p, dt)
         formulas = self.resolve(parsed)
         spec_formula = resolve_references(spec.formula, formulas)
+        # named formulas nest and repeat once resolved: the spec as a whole must fit the limits
+        check_nesting(spec_formula, lambda message, span: self.err(message, spec_node))
         design = self.design(top["design"][1], model, steps)
         exogenous = self.exogenous(top.get("exogenous"), model, fixed_nodes)
         cost = self.cost(top.get("cost"), model)

@@ -66,6 +66,9 @@ def falsify_plan(
     settings = FalsifySettings(budget=budget, restarts=restarts, iterations=iterations)
     theta: Theta = theta_arrays(loaded.theta)
     result = Falsifier(problem, settings)(theta, np.random.default_rng(seed))
+    from ..mission.nan import check_robustness
+
+    check_robustness(loaded.mission, theta, result.chi, result.rho, "the worst-case robustness")
     how = (f"the falsifier's worst chi ({result.evaluated} chi evaluated: box corners, a Latin "
            f"hypercube and {restarts} local searches, seed {seed}); formulas at that chi")
     outcomes = worst_outcomes(loaded, theta, problem.chi.names, result.chi[None],

@@ -169,6 +169,10 @@ def verify_plan(
     fixed = jnp.asarray(np.stack([c for _, c in checks]))
     fixed_margins = np.asarray(margins(theta, fixed)).reshape(len(checks), len(cnames))
     fixed_rho = np.asarray(exact(theta, fixed))
+    from ..mission.nan import check_robustness
+
+    for i, (label, _) in enumerate(checks):  # NaN is no verdict: exit 3, located
+        check_robustness(mission, theta, fixed[i], fixed_rho[i], f"the {label} robustness")
     fixed_smooth = np.asarray(smooth(theta, fixed))
     fixed_named = np.asarray(named(theta, fixed))
     points = tuple(
@@ -181,6 +185,10 @@ def verify_plan(
     summary = None
     if samples:
         rho = np.asarray(exact(theta, jnp.asarray(random_chis)))
+        if np.isnan(rho).any():
+            bad = int(np.flatnonzero(np.isnan(rho))[0])
+            check_robustness(mission, theta, random_chis[bad], rho[bad],
+                             f"the robustness of random sample {bad}")
         worst = int(np.argmin(rho))
         wchi = random_chis[worst]
         rollout = rollout_fn(mission)
