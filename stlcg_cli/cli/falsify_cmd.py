@@ -35,6 +35,9 @@ def falsify(
 def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterations: int,
              seed: int, output: Path | None, as_json: bool) -> None:
     """The body of `falsify`, reporting its cases to ``rep``."""
+    from ..planning.judge import check_falsify_options
+
+    check_falsify_options(budget, restarts, iterations, seed)
     if output is not None:
         from ..io import check_output
 

@@ -57,10 +57,11 @@ def _verify(
     from ..mission.traps import mission_warnings
     from ..planning.outcomes import certify_outcomes, plan_locations
     from ..planning.planfile import load_plan
-    from ..planning.verify import CertifyBudget, verify_document, verify_plan
+    from ..planning.verify import CertifyBudget, check_verify_options, verify_document, verify_plan
     from ..reports.outcomes import outcome_cases
     from ._common import box_progress, certify_summary_lines, parse_assignments
 
+    check_verify_options(samples, seed)
     given = parse_assignments(chi or [])
     budget = CertifyBudget(max_boxes=max_boxes, time_limit=time_limit) if certify else None
     if budget is not None:

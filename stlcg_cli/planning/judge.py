@@ -44,6 +44,16 @@ class FalsifyReport:
         return verdict_of(self.result.robust)
 
 
+def check_falsify_options(budget: int, restarts: int, iterations: int, seed: int) -> None:
+    """SpecError (exit 2) for a search budget or seed out of range, before any work."""
+    for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
+        if value < 1:
+            raise SpecError(f"--{name} must be at least 1, got {value}")
+        check_count(name, value, option=f"--{name}")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+
+
 def falsify_plan(
     loaded: LoadedPlan,
     *,
@@ -54,12 +64,7 @@ def falsify_plan(
 ) -> FalsifyReport:
     """Search for the chi that minimises the plan's exact robustness (and, for each hard
     constraint, its margin). SpecError for a budget below 1 or a negative seed."""
-    for name, value in (("budget", budget), ("restarts", restarts), ("iterations", iterations)):
-        if value < 1:
-            raise SpecError(f"--{name} must be at least 1, got {value}")
-        check_count(name, value, option=f"--{name}")
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_falsify_options(budget, restarts, iterations, seed)
     from .problem import make_problem
 
     problem = make_problem(loaded.mission, plan_smoothing(loaded))

@@ -123,6 +123,15 @@ class VerifyReport:
         return self.verdict != Verdict.VIOLATED
 
 
+def check_verify_options(samples: int, seed: int) -> None:
+    """SpecError (exit 2) for a sample count or seed out of range, before any work."""
+    if samples < 0:
+        raise SpecError(f"--samples must be >= 0, got {samples}")
+    check_count("samples", samples, option="--samples")
+    if seed < 0:
+        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+
+
 def verify_plan(
     loaded: LoadedPlan,
     *,
@@ -142,11 +151,7 @@ def verify_plan(
 
     from ..mission.simulate import formula_fn, rollout_fn
 
-    if samples < 0:
-        raise SpecError(f"--samples must be >= 0, got {samples}")
-    check_count("samples", samples, option="--samples")
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_verify_options(samples, seed)
     if certify is not None:
         certify.check()
     mission = loaded.mission
