@@ -61,10 +61,14 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     from ..io import dumps, write_atomic
     from ..mission.spaces import theta_arrays
     from ..mission.traps import mission_warnings
-    from ..planning.outcomes import certify_outcomes, plan_locations
+    from ..planning.outcomes import (
+        certify_constraint_outcomes,
+        certify_outcomes,
+        plan_locations,
+    )
     from ..planning.planfile import load_plan
     from ..planning.verify import plan_smoothing
-    from ..reports.outcomes import outcome_cases
+    from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import box_progress, certify_summary_lines
 
     loaded = load_plan(plan_file)
@@ -80,9 +84,11 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
                      "seed": seed},
     }
     rep.warn(mission_warnings(loaded.mission))
-    rep.add(str(plan_file), outcome_cases(certify_outcomes(report),
-                                          f"stlplan.certify.{loaded.mission.name}",
-                                          plan_locations(loaded)),
+    classname = f"stlplan.certify.{loaded.mission.name}"
+    rep.add(str(plan_file), outcome_cases(certify_outcomes(report), classname,
+                                          plan_locations(loaded))
+            + [constraint_case(o, classname)
+               for o in certify_constraint_outcomes(loaded, report)],
             mission=loaded.mission.name, plan=str(plan_file), verdict=result.verdict)
     if output is not None:
         write_atomic(output, dumps(report))

@@ -48,9 +48,9 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     from ..io import dumps, write_atomic
     from ..mission.traps import mission_warnings
     from ..planning.judge import falsify_document, falsify_plan
-    from ..planning.outcomes import plan_locations
+    from ..planning.outcomes import constraint_outcomes, plan_locations
     from ..planning.planfile import load_plan
-    from ..reports.outcomes import outcome_cases
+    from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import constraint_lines
 
     loaded = load_plan(plan_file)
@@ -59,9 +59,11 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     report = falsify_document(found, str(plan_file))
     result = found.result
     rep.warn(mission_warnings(loaded.mission))
-    rep.add(str(plan_file), outcome_cases(list(found.worst),
-                                          f"stlplan.falsify.{loaded.mission.name}",
-                                          plan_locations(loaded)),
+    classname = f"stlplan.falsify.{loaded.mission.name}"
+    rep.add(str(plan_file), outcome_cases(list(found.worst), classname, plan_locations(loaded))
+            + [constraint_case(o, classname)
+               for o in constraint_outcomes(loaded, report["constraints"],
+                                            how="the falsifier's worst case")],
             mission=loaded.mission.name, plan=str(plan_file), seed=seed)
     if output is not None:
         write_atomic(output, dumps(report))

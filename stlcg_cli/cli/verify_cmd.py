@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -55,10 +55,15 @@ def _verify(
     from .._jax import init_jax
     from ..io import dumps
     from ..mission.traps import mission_warnings
-    from ..planning.outcomes import certify_outcomes, plan_locations
+    from ..planning.outcomes import (
+        certify_constraint_outcomes,
+        certify_outcomes,
+        constraint_outcomes,
+        plan_locations,
+    )
     from ..planning.planfile import load_plan
     from ..planning.verify import CertifyBudget, check_verify_options, verify_document, verify_plan
-    from ..reports.outcomes import outcome_cases
+    from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import box_progress, certify_summary_lines, parse_assignments
 
     check_verify_options(samples, seed)
@@ -78,7 +83,13 @@ def _verify(
     rep.warn(mission_warnings(mission))
     rep.add(str(plan_file), outcome_cases(list(result.worst), f"stlplan.verify.{mission.name}",
                                           locations)
-            + outcome_cases(cert_outcomes, f"stlplan.certify.{mission.name}", locations),
+            + [constraint_case(o, f"stlplan.verify.{mission.name}")
+               for o in constraint_outcomes(loaded, _constraint_rows(report),
+                                            how=f"{samples} random chi and the given points")]
+            + outcome_cases(cert_outcomes, f"stlplan.certify.{mission.name}", locations)
+            + [constraint_case(o, f"stlplan.certify.{mission.name}")
+               for o in (certify_constraint_outcomes(loaded, report["certify"])
+                         if "certify" in report else [])],
             mission=mission.name, plan=str(plan_file), samples=samples, seed=seed)
     if as_json:
         print(dumps(report), end="")
@@ -104,3 +115,19 @@ def _verify(
         if certify:
             print("certify: " + "\n".join(certify_summary_lines(report["certify"])))
     raise exit_with(result.verdict)
+
+
+def _constraint_rows(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Per hard constraint: the lowest margin over the checked points and the samples, in the
+    form ``constraint_outcomes`` reads."""
+    rows: dict[str, dict[str, Any]] = {}
+    for point in report["points"].values():
+        for name, value in point["constraints"].items():
+            if name not in rows or value < rows[name]["worst_margin"]:
+                rows[name] = {"worst_margin": value, "satisfied": value >= 0,
+                              "chi": point.get("chi"), "time": None, "step": None}
+    for name, c in report.get("samples", {}).get("constraints", {}).items():
+        if name not in rows or c["min"] < rows[name]["worst_margin"]:
+            rows[name] = {"worst_margin": c["min"], "satisfied": c["min"] >= 0,
+                          "chi": c["worst_chi"], "time": c["time"], "step": c["step"]}
+    return rows

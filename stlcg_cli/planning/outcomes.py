@@ -15,7 +15,7 @@ import numpy as np
 from ..io import finite_or_none
 from ..mission.positions import MissionLocations, mission_locations
 from ..mission.spaces import Theta
-from ..reports.outcomes import Outcome, format_value
+from ..reports.outcomes import ConstraintOutcome, Outcome, format_value
 from .planfile import LoadedPlan
 from .worst import lowest_times
 
@@ -114,4 +114,46 @@ def certify_outcomes(doc: Mapping[str, Any]) -> list[Outcome]:
         step=lim.get("step") if lim.get("predicate") else None,
         kind=verdict_, quantity="lower bound", how=how, extra=tuple(extra),
     ))
+    return out
+
+
+def constraint_outcomes(
+    loaded: LoadedPlan, found: Mapping[str, Mapping[str, Any]], *, how: str = ""
+) -> list[ConstraintOutcome]:
+    """One outcome per hard constraint from a constraints block of falsify's or the plan
+    file's form (name -> worst_margin, satisfied, chi, time, step), placed at the constraint
+    in the mission file."""
+    source = loaded.document.get("mission", {}).get("source")
+    out = []
+    for name, c in loaded.mission.constraints.items():
+        row = found.get(name)
+        if row is None:
+            continue
+        out.append(ConstraintOutcome(
+            name, row.get("worst_margin"), bool(row.get("satisfied")), chi=row.get("chi"),
+            time=None if row.get("satisfied") else row.get("time"),
+            step=None if row.get("satisfied") else row.get("step"), how=how,
+            file=source if isinstance(source, str) else None, line=c.line, column=c.column))
+    return out
+
+
+def certify_constraint_outcomes(
+    loaded: LoadedPlan, doc: Mapping[str, Any]
+) -> list[ConstraintOutcome]:
+    """One outcome per hard constraint of a certify document: certified when its margin's
+    lower bound over the whole box is >= 0."""
+    source = loaded.document.get("mission", {}).get("source")
+    out = []
+    for name, c in loaded.mission.constraints.items():
+        row = doc.get("constraints", {}).get(name)
+        if row is None:
+            continue
+        verdict_ = str(row["verdict"])
+        out.append(ConstraintOutcome(
+            name, row.get("lower"), verdict_ == "certified",
+            chi=row.get("upper_chi") if verdict_ != "certified" else None, kind=verdict_,
+            quantity="margin lower bound",
+            how=f"sound bounds over the whole chi box: {row.get('boxes')} boxes "
+                f"(stopped: {row.get('stop')})",
+            file=source if isinstance(source, str) else None, line=c.line, column=c.column))
     return out

@@ -106,3 +106,44 @@ def error_case(error: SpecError, name: str, classname: str, *, file: str | None 
         line=error.line,
         column=error.column,
     )
+
+
+@dataclass(frozen=True)
+class ConstraintOutcome:
+    """The worst found for one hard constraint: its margin (a lower bound, for certify), where
+    it was seen, and where the constraint is written (``file``, ``line``, ``column``)."""
+
+    name: str
+    margin: float | None
+    passed: bool
+    chi: Mapping[str, float] | None = None
+    time: float | None = None
+    step: int | None = None
+    kind: str = "violated"
+    quantity: str = "margin"
+    how: str = ""
+    file: str | None = None
+    line: int | None = None
+    column: int | None = None
+
+
+def constraint_case(outcome: ConstraintOutcome, classname: str) -> Case:
+    """The test case of one hard constraint, named ``constraint NAME``."""
+    name = f"constraint {outcome.name}"
+    value = f"{outcome.quantity} {format_value(outcome.margin)}"
+    label = f"hard constraint '{outcome.name}'"
+    file, line, column = outcome.file, outcome.line, outcome.column
+    if outcome.passed:
+        return Case(name, classname, PASSED, message=f"{label} holds: {value}", file=file,
+                    line=line, column=column)
+    verb = _VERBS.get(outcome.kind, outcome.kind)
+    parts = [f"{label} {verb}: {value}"]
+    if outcome.chi:
+        parts.append(f"at chi {format_chi(outcome.chi)}")
+    if outcome.time is not None:
+        step = f", step {outcome.step}" if outcome.step is not None else ""
+        parts.append(f"lowest at t = {outcome.time:g} s{step}")
+    message = "; ".join(parts)
+    details = "\n".join([message, *([outcome.how] if outcome.how else [])])
+    return Case(name, classname, FAILED, message=message, details=details, kind=outcome.kind,
+                file=file, line=line, column=column)

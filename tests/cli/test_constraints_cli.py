@@ -174,3 +174,30 @@ def test_bench_runs_a_mission_without_uncertainty(mission):
     row = run_trial(Trial(str(mission), "cg", 0, certify=30.0))
     assert row["success"] is True and row["examples"] == 1 and row["rounds"] == 1
     assert row["judge_margin"] >= 0 and row["certified"] == "certified"
+
+
+def test_junit_reports_one_case_per_hard_constraint(workdir):
+    """falsify, verify and certify --junit: a `constraint NAME` case per hard constraint,
+    failing where the constraint fails, placed at its line in the mission file."""
+    import xml.etree.ElementTree as ET
+
+    path = workdir / "late-junit.yaml"
+    path.write_text(NOMINAL.replace('"F (G (d <= 0.3))"', '"G (d <= 5)"')
+                    .replace("arena: {expr: px, bounds: [null, 0.95]}",
+                             "arena: {expr: px, bounds: [null, -0.1], window: [1, 2]}"))
+    plan_file = workdir / "late-junit.json"
+    result = run("plan", path, "-o", plan_file, "--quiet", "--inner-iterations", "1",
+                 "--max-rounds", "1", "--search", "off")
+    assert result.exit_code == 1, result.output
+    line = NOMINAL.splitlines().index("  arena: {expr: px, bounds: [null, 0.95]}") + 1
+    for command in (("falsify",), ("verify", "--samples", "3"), ("certify",)):
+        report = workdir / f"{command[0]}.xml"
+        result = run(*command, plan_file, "--junit", report)
+        assert result.exit_code == 1, (command, result.output)
+        cases = {c.get("name"): c for c in ET.parse(report).getroot().iter("testcase")}
+        case = cases["constraint arena"]
+        failure = case.find("failure")
+        assert failure is not None, (command, ET.tostring(case))
+        message = failure.get("message")
+        assert "hard constraint 'arena'" in message and "at chi ;" not in message
+        assert message.startswith(f"{path}:{line}:3: "), (command, message)
