@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from functools import lru_cache
-from typing import Literal, NamedTuple, overload
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -340,33 +340,6 @@ def signal_table(
     return jnp.asarray(stack_signals(signals, names), dtype or _default_dtype())
 
 
-@overload
-def robustness(
-    formula: ast.Formula | str,
-    signals: Mapping[str, object],
-    dt: float,
-    *,
-    smoothing: float | None = None,
-    at: Literal["start"] = "start",
-) -> float: ...
-@overload
-def robustness(
-    formula: ast.Formula | str,
-    signals: Mapping[str, object],
-    dt: float,
-    *,
-    smoothing: float | None = None,
-    at: Literal["all"],
-) -> FloatArray: ...
-@overload
-def robustness(
-    formula: ast.Formula | str,
-    signals: Mapping[str, object],
-    dt: float,
-    *,
-    smoothing: float | None = None,
-    at: str,
-) -> float | FloatArray: ...
 def robustness(
     formula: ast.Formula | str,
     signals: Mapping[str, object],
@@ -375,11 +348,10 @@ def robustness(
     smoothing: float | None = None,
     at: str = "start",
 ) -> float | FloatArray:
-    """Robustness of ``formula`` on a trace of named signals sampled every ``dt`` seconds.
-
-    Returns a float at t = 0 (``at="start"``) or the robustness trace as a NumPy array
-    (``at="all"``). ``smoothing=k`` selects the smooth semantics.
-    """
+    """Robustness of ``formula`` on a trace of named signals sampled every ``dt`` seconds,
+    computed by the JAX compiler (exact, or smooth with ``smoothing=k``): a float at t = 0
+    (``at="start"``) or the robustness trace (``at="all"``). The public, typed entry point
+    is ``stl.evaluate.robustness``, which uses NumPy for the exact semantics."""
     text = formula if isinstance(formula, str) else None
     if isinstance(formula, str):
         formula = parse_formula(formula)
