@@ -21,6 +21,7 @@ from stlcg_cli.planning.planfile import plan_document
 from stlcg_cli.planning.planner import plan, settings_for
 from stlcg_cli.planning.problem import make_problem
 from stlcg_cli.planning.search import MultiStart, SearchSettings, draw_starts, loss_at
+from tests.helpers import SMALL
 
 SCHEMA = Path(__file__).parents[2] / "stlcg_cli" / "schemas" / "plan.schema.json"
 FAST = {"adversary_budget": 64, "adversary_restarts": 4, "adversary_iterations": 30}
@@ -69,23 +70,7 @@ exogenous:
 planner: {initial_examples: 2, max_rounds: 2, smoothing: 50, inner_iterations: 200, starts: 8}
 """
 
-# The small reach mission of test_planner: the local method works there.
-SMALL = """
-name: small-reach
-dynamics: {model: single-integrator}
-time: {horizon: 2.0, dt: 0.25}
-signals: {d: "norm(px - 1, py)"}
-spec: "F (G (d <= 0.3))"
-design:
-  kind: open-loop
-  input_bounds: {vx: [-1.5, 1.5], vy: [-1.5, 1.5]}
-  init: {u: [0.0, 0.0]}
-exogenous:
-  initial_state: {px: {lo: -0.2, hi: 0.2, nominal: -0.2}, py: [-0.2, 0.2]}
-planner:
-  {initial_examples: 4, max_rounds: 6, smoothing: 200, inner_iterations: 300,
-   objective: soft-worst}
-"""
+# The small reach mission (tests.helpers.SMALL): the local method works there.
 
 
 @pytest.fixture(scope="module")
