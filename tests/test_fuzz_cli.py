@@ -8,7 +8,7 @@ The contract every run must keep, whatever the input:
   "set STLPLAN_DEBUG=1 for a traceback" path means a bug);
 * no traceback is printed;
 * nothing is written except the output file the command line names, inside the run's folder;
-* the process's peak memory stays under :data:`PEAK_RSS`.
+* no run raises the process's peak memory by :data:`PEAK_RSS` or more.
 
 Runs are in-process (Typer's CliRunner). For the commands that plan, simulate or certify,
 the expensive library call is replaced by a stub that stops the run once every input check
@@ -96,6 +96,7 @@ SEEN: dict[str, int] = {}
 def run(folder: Path, args: list[str], outputs: tuple[str, ...] = ()) -> int:
     """Run ``stlplan args`` in ``folder`` and check the contract; the exit code."""
     before = {p.name for p in folder.iterdir()}
+    peak_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     here = os.getcwd()
     os.chdir(folder)
     try:
@@ -121,8 +122,11 @@ def run(folder: Path, args: list[str], outputs: tuple[str, ...] = ()) -> int:
         assert "STLPLAN_DEBUG" not in stderr, shown  # an unexpected exception: a bug
     after = {p.name for p in folder.iterdir()}
     assert after - before <= set(outputs), f"new files {after - before}\n{shown}"
+    # The process's high-water mark may already be high from earlier tests in the same
+    # pytest process: what this run may add to it is bounded.
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    assert peak < PEAK_RSS, f"peak memory {peak / 2**30:.1f} GiB\n{shown}"
+    grown = peak - peak_before
+    assert grown < PEAK_RSS, f"peak memory grew by {grown / 2**30:.1f} GiB\n{shown}"
     return code
 
 
