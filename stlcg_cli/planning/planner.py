@@ -287,7 +287,8 @@ def plan(
     search_seconds = time.perf_counter() - search_begin
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
-    second_chance = max(2, rounds // 2) if not single and rounds >= 3 else -1
+    second_chance = max(2, rounds // 2) if not single and rounds >= 3 else rounds + 1
+    stuck_score: float | None = None  # the previous round's min(rho, worst margin)
     history: list[Round] = []
     previous: np.ndarray | None = None
     notes: list[str] = []
@@ -333,11 +334,16 @@ def plan(
             buffer[count] = learn
             counterexample[count] = True
             count += 1
-        if r == second_chance and settings.search == "auto" and len(begin.report.scores) == 1:
-            # Half the rounds gone and still not robust, the search skipped because the
-            # nominal local optimum held: that optimum's margin is too thin for the box.
-            # Search now, on every example so far (counterexamples included), and go on from
-            # the best start.
+        score = min(worst.rho, worst.worst_margin)
+        stalled = stuck_score is not None and score - stuck_score <= 1e-3
+        stuck_score = score
+        if (second_chance <= r < rounds and stalled and settings.search == "auto"
+                and len(begin.report.scores) == 1):
+            # Half the rounds gone, still not robust and no longer improving, with the search
+            # skipped because the nominal local optimum held: that optimum's margin is too
+            # thin for the box. Search now, on every example so far (counterexamples
+            # included), and go on from the best start. A loop that is still improving (the
+            # paper's missions converge over up to 10 rounds) is left alone.
             again_begin = time.perf_counter()
             retry = search_start(
                 problem, replace(settings, search="always").search_settings(), theta,

@@ -1,0 +1,63 @@
+"""cg's second chance: the global search, skipped by its gate, runs after half the rounds only
+when the plan is not robust AND the worst case stopped improving."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import stlcg_cli.planning.planner as planner_mod
+from stlcg_cli.mission.loader import parse_mission
+from stlcg_cli.planning.falsify import Falsifier
+from stlcg_cli.planning.planner import plan, settings_for
+from tests.helpers import SMALL
+
+FAST = {"max_rounds": 6, "adversary_budget": 16,
+        "adversary_restarts": 1, "adversary_iterations": 2}
+
+
+def _scripted(monkeypatch, rhos):
+    """The falsifier reports the given worst robustness round by round (never robust); the
+    search records when it runs."""
+    rounds = iter(rhos)
+    original = Falsifier.__call__
+
+    def fake(self, theta, rng, extra=None):
+        real = original(self, theta, rng, extra)
+        return dataclasses.replace(real, rho=float(next(rounds)))
+
+    monkeypatch.setattr(Falsifier, "__call__", fake)
+    calls = []
+    real_search = planner_mod.search_start
+
+    def search(problem, settings, *args, **kwargs):
+        calls.append(settings.mode)
+        return real_search(problem, settings, *args, **kwargs)
+
+    monkeypatch.setattr(planner_mod, "search_start", search)
+    return calls
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return parse_mission(SMALL, "small.yaml")
+
+
+def test_a_stalled_loop_gets_the_search_once(mission, monkeypatch):
+    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.3, -0.3])
+    result = plan(mission, settings_for(mission, FAST), 0)
+    # the gate passed (the nominal local optimum holds), then the search once, at round 4:
+    # the first round without improvement
+    assert calls == ["auto", "always"]
+    assert result.search is not None and "after round 4" in result.search.reason
+    assert any("round 4: not robust yet; the global search ran" in n for n in result.notes)
+    assert len(result.history) == 6
+
+
+def test_an_improving_loop_is_left_alone(mission, monkeypatch):
+    calls = _scripted(monkeypatch, list(np.linspace(-0.5, -0.01, 6)))
+    result = plan(mission, settings_for(mission, FAST), 0)
+    assert calls == ["auto"]
+    assert not any("global search ran" in n for n in result.notes)
