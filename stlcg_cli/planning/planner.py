@@ -288,7 +288,7 @@ def plan(
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
     second_chance = max(2, rounds // 2) if not single and rounds >= 3 else rounds + 1
-    stuck_score: float | None = None  # the previous round's min(rho, worst margin)
+    stuck: tuple[float, float] | None = None  # the previous round's (score, objective)
     history: list[Round] = []
     previous: np.ndarray | None = None
     notes: list[str] = []
@@ -335,8 +335,8 @@ def plan(
             counterexample[count] = True
             count += 1
         score = min(worst.rho, worst.worst_margin)
-        stalled = stuck_score is not None and score - stuck_score <= 1e-3
-        stuck_score = score
+        stalled = has_stalled(stuck, (score, objective))
+        stuck = (score, objective)
         if (second_chance <= r < rounds and stalled and settings.search == "auto"
                 and len(begin.report.scores) == 1):
             # Half the rounds gone, still not robust and no longer improving, with the search
@@ -344,18 +344,17 @@ def plan(
             # thin for the box. Search now, on every example so far (counterexamples
             # included), and go on from the best start. A loop that is still improving (the
             # paper's missions converge over up to 10 rounds) is left alone.
-            again_begin = time.perf_counter()
             retry = search_start(
                 problem, replace(settings, search="always").search_settings(), theta,
                 jnp.asarray(buffer, dtype), jnp.asarray(np.arange(capacity) < count),
                 optimizer, seed)
-            search_seconds += time.perf_counter() - again_begin
             if retry.report.best.rho > -math.inf:
                 theta = retry.theta
             begin = Start(begin.theta, begin.result, replace(
                 retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
             notes.append(f"round {r}: not robust yet; the global search ran "
                          f"({begin.report.best.kind} start won)")
+    # The first search ran before the loop; a second chance ran inside it.
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
@@ -384,6 +383,20 @@ def plan(
         cost=cost_terms(problem, theta),
         search=begin.report,
     )
+
+
+def has_stalled(before: tuple[float, float] | None, now: tuple[float, float]) -> bool:
+    """Whether a cg round made no progress: its worst-case score min(rho, worst margin) rose
+    by at most 1e-3 AND its objective over the examples fell by at most 1 %.
+
+    Both, because the worst case alone can sit still while the plan improves: mission 2's
+    sits at -2.0 for five rounds while its objective falls from 1.7 to 0.28, and it converges
+    at round 6 without a search (with one, at round 5, it took 66 s instead of 20 s).
+    """
+    if before is None:
+        return False
+    (score0, objective0), (score, objective) = before, now
+    return score - score0 <= 1e-3 and objective0 - objective <= 0.01 * abs(objective0)
 
 
 def constraint_notes(worst: FalsifyResult, dt: float) -> list[str]:

@@ -61,3 +61,14 @@ def test_an_improving_loop_is_left_alone(mission, monkeypatch):
     result = plan(mission, settings_for(mission, FAST), 0)
     assert calls == ["auto"]
     assert not any("global search ran" in n for n in result.notes)
+
+
+@pytest.mark.parametrize(("before", "now", "expected"), [
+    (None, (-0.3, 0.5), False),            # the first round has nothing to compare with
+    ((-0.3, 0.50), (-0.3, 0.51), True),    # narrow passage: both flat (objective up)
+    ((-2.0, 0.296), (-2.0, 0.282), False),  # mission 2: worst flat, objective -4.7 %
+    ((-0.5, 0.5), (-0.4, 0.5), False),     # the worst case improved
+    ((-0.3, 0.500), (-0.3, 0.496), True),  # objective -0.8 %: within the 1 % tolerance
+])
+def test_has_stalled_needs_both_score_and_objective_flat(before, now, expected):
+    assert planner_mod.has_stalled(before, now) is expected
