@@ -7,7 +7,24 @@ once per process; library callers keep JAX's defaults unless they call it themse
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+#: XLA options for programs that are compiled to run once or a few times (a constant
+#: discretisation, a gate's score, a plan's cost report, the certifier's bound programs):
+#: LLVM's optimisation level 0 roughly halves their compile time, which is all a user waits
+#: for, and costs little at run time. The planner's long-running loops keep the default.
+ONCE_OPTIONS: dict[str, Any] = {"xla_backend_optimization_level": 0}
+
+
+def jit_once(fn: F, **kwargs: Any) -> F:
+    """``jax.jit`` for a program that runs once or a few times: compiled at LLVM O0."""
+    import jax
+
+    return jax.jit(fn, compiler_options=ONCE_OPTIONS, **kwargs)  # type: ignore[return-value]
 
 
 def cache_dir() -> Path:

@@ -13,8 +13,10 @@ from typing import Any
 
 import jax
 
+from .._jax import ONCE_OPTIONS
+
 #: XLA options of every program the certifier compiles.
-COMPILER_OPTIONS: dict[str, Any] = {"xla_backend_optimization_level": 0}
+COMPILER_OPTIONS: dict[str, Any] = ONCE_OPTIONS
 
 
 def jit(fn: Callable[..., Any]) -> Callable[..., Any]:

@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import DTypeLike
 
+from .._jax import jit_once
 from ..dynamics.base import Step
 from ..stl import ast
 from ..stl.compile import compile_formula, compile_smooth_formula
@@ -113,7 +114,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         # one small compiled program, instead of tracing a matrix exponential into every
         # rollout (which costs seconds of XLA compile time per program).
         fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
-        constant = tuple(jax.jit(model.linear, static_argnums=1)(fixed, dt))
+        constant = tuple(jit_once(model.linear, static_argnums=1)(fixed, dt))
 
     def discretized(params: dict[str, jax.Array], dtype: DTypeLike) -> Step:
         if constant is None:

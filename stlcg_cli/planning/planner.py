@@ -28,6 +28,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import jit_once
 from ..errors import SpecError
 from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
@@ -356,7 +357,7 @@ def plan(
                          f"({begin.report.best.kind} start won)")
     # The first search ran before the loop; a second chance ran inside it.
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
-    theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
+    theta_finite = all(bool(np.all(np.isfinite(np.asarray(v)))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
         status = PlanStatus.FAILED
         notes.append("the plan has non-finite values")
@@ -416,8 +417,10 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     ``total`` (J without the robustness term)."""
     dtype = next(iter(theta.values())).dtype
     nominal = jnp.asarray(problem.chi.nominal, dtype)
-    effort_value = float(problem.effort(theta, nominal))
-    state, control, terminal = (float(v) for v in problem.quadratic(theta, nominal))
+    # one small program, not an eager rollout (dozens of one-op compiles)
+    terms = jit_once(lambda th, chi: jnp.concatenate(
+        [problem.effort(th, chi)[None], problem.quadratic(th, chi)]))(theta, nominal)
+    effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value
     return {
         "effort": effort_value,

@@ -35,6 +35,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import jit_once
 from ..errors import SpecError
 from ..mission.spaces import DesignSpace, Theta
 from .optimize import ThetaResult, projected_adam
@@ -321,7 +322,7 @@ def search_start(
     gate_examples = examples.at[0].set(nominal)
     gate_mask = jnp.arange(examples.shape[0]) == 0
     same = count == 1 and bool(np.asarray(mask)[0]) and bool(jnp.all(examples[0] == nominal))
-    score = jax.jit(worst_example_fn(problem))
+    score = jit_once(worst_example_fn(problem))  # a few calls: compile time is what counts
     local = optimizer(theta0, gate_examples, gate_mask)
     local_nominal = _finite_or_minus_inf(score(local.theta, gate_examples, gate_mask))
     gate[0] = local_nominal
