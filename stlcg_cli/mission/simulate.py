@@ -116,11 +116,23 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
         constant = tuple(jit_once(model.linear, static_argnums=1)(fixed, dt))
 
+    def matrices(params: dict[str, jax.Array], dtype: DTypeLike) -> tuple[jax.Array, ...]:
+        if constant is None:
+            if model.linear is None:
+                raise TypeError(f"model '{model.id}' is not linear")
+            return tuple(jnp.asarray(m, dtype) for m in model.linear(params, dt))
+        return tuple(jnp.asarray(np.asarray(m), dtype) for m in constant)
+
     def discretized(params: dict[str, jax.Array], dtype: DTypeLike) -> Step:
         if constant is None:
             return model.discretize(params, dt)
-        A, B, E = (jnp.asarray(np.asarray(m), dtype) for m in constant)
+        A, B, E = matrices(params, dtype)
         return lambda x, u, w: A @ x + B @ u + E @ w
+
+    # A linear model without saturation has an affine closed loop x_{k+1} = Phi x_k + d_k:
+    # simulated in blocks (see ``affine_states``), several times faster under grad than a
+    # step-by-step scan.
+    affine = model.linear is not None and limits is None
 
     def rollout(theta: Theta, chi: jax.Array) -> Rollout:
         x0, params, w = split_chi(mission, space, chi)
@@ -154,13 +166,26 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             u = control(x, ref)
             return step(x, u, w_k), (x, u)
 
-        # Per-step references and disturbances enter as scanned inputs, not indexed inside
-        # the body: indexing there turns into a full-size scatter per step under grad.
-        now = tuple(r[:steps] for r in refs)
-        x_last, (xs, us) = jax.lax.scan(body, x0, (now, w))
-        u_last = control(x_last, tuple(r[steps] for r in refs))
-        states = jnp.concatenate([xs, x_last[None]], axis=0)
-        inputs = jnp.concatenate([us, u_last[None]], axis=0)
+        if affine:
+            A, B, E = matrices(params, chi.dtype)
+            if tracking:
+                K = theta["K"]
+                Phi = A - B @ K
+                drive = (refs[0][:steps] + refs[1][:steps] @ K.T) @ B.T + w @ E.T
+            else:
+                Phi = A
+                drive = refs[0][:steps] @ B.T + w @ E.T
+            states = affine_states(Phi, x0, drive)
+            inputs = refs[0] - (states - refs[1]) @ theta["K"].T if tracking else refs[0]
+        else:
+            # Per-step references and disturbances enter as scanned inputs, not indexed
+            # inside the body: indexing there turns into a full-size scatter per step
+            # under grad.
+            now = tuple(r[:steps] for r in refs)
+            x_last, (xs, us) = jax.lax.scan(body, x0, (now, w))
+            u_last = control(x_last, tuple(r[steps] for r in refs))
+            states = jnp.concatenate([xs, x_last[None]], axis=0)
+            inputs = jnp.concatenate([us, u_last[None]], axis=0)
         t = (jnp.arange(steps + 1, dtype=states.dtype) * dt)[:, None]
         base = jnp.concatenate([states, inputs, t], axis=1)
         extra = [jnp.broadcast_to(f(base), (steps + 1,)) for f in signal_fns]
@@ -168,6 +193,37 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         return Rollout(states, inputs, table)
 
     return rollout
+
+
+#: Steps per block of ``affine_states``.
+AFFINE_BLOCK = 10
+
+
+def affine_states(Phi: jax.Array, x0: jax.Array, drive: jax.Array) -> jax.Array:
+    """x_0 .. x_T of x_{k+1} = Phi x_k + d_k for drive d (T, n): (T + 1, n).
+
+    A ``lax.scan`` over blocks of AFFINE_BLOCK steps; inside a block every state is
+    Phi^i x_start + sum_j Phi^(i-1-j) d_j, two small tensor contractions with the powers of
+    Phi (computed once), so the sequential depth is T / AFFINE_BLOCK instead of T. Equal to
+    the step-by-step recurrence up to rounding.
+    """
+    steps, n = drive.shape
+    size = min(AFFINE_BLOCK, max(steps, 1))
+    blocks = -(-steps // size)
+    padded = jnp.concatenate([drive, jnp.zeros((blocks * size - steps, n), drive.dtype)])
+    powers = [jnp.eye(n, dtype=Phi.dtype)]
+    for _ in range(size):
+        powers.append(Phi @ powers[-1])
+    P = jnp.stack(powers)  # Phi^0 .. Phi^size
+    lag = np.arange(1, size + 1)[:, None] - 1 - np.arange(size)[None, :]  # i - 1 - j
+    G = jnp.where(jnp.asarray(lag >= 0)[..., None, None], P[np.maximum(lag, 0)], 0.0)
+
+    def block(x: jax.Array, d: jax.Array) -> tuple[jax.Array, jax.Array]:
+        xs = jnp.einsum("iab,b->ia", P[1:], x) + jnp.einsum("ijab,jb->ia", G, d)
+        return xs[-1], xs
+
+    _, xs = jax.lax.scan(block, x0, padded.reshape(blocks, size, n))
+    return jnp.concatenate([x0[None], xs.reshape(blocks * size, n)[:steps]])
 
 
 def effort(mission: Mission, rollout: Rollout) -> jax.Array:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -11,6 +13,7 @@ from scipy.linalg import expm
 import stlcg_cli as stl
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import (
+    affine_states,
     effort,
     initial_theta,
     robustness_fn,
@@ -186,3 +189,47 @@ def test_jit_vmap_grad_contracts(cw):
         down = float(f(theta, jnp.asarray(chis[0] - e)))
         fd = (up - down) / (2 * eps)
         assert float(g_chi[i]) == pytest.approx(fd, rel=1e-4, abs=1e-6)
+
+
+@pytest.mark.parametrize("steps", [1, 7, 10, 23, 100])
+def test_affine_states_match_the_recurrence(steps):
+    rng = np.random.default_rng(steps)
+    n = 4
+    Phi = np.eye(n) + 0.1 * rng.normal(size=(n, n))
+    x0 = rng.normal(size=n)
+    drive = rng.normal(size=(steps, n))
+    expected = [x0]
+    for k in range(steps):
+        expected.append(Phi @ expected[-1] + drive[k])
+    got = affine_states(jnp.asarray(Phi), jnp.asarray(x0), jnp.asarray(drive))
+    assert got.shape == (steps + 1, n)
+    np.testing.assert_allclose(np.asarray(got), np.stack(expected), rtol=1e-11, atol=1e-11)
+
+
+def _stepwise(mission):
+    """The same mission simulated step by step through the model's ``discretize`` (the model
+    without its ``linear`` form, so the blocked affine path is not taken)."""
+    return dataclasses.replace(mission, model=dataclasses.replace(mission.model, linear=None))
+
+
+@pytest.mark.parametrize("name", ["di", "cw"])
+def test_blocked_linear_rollout_matches_the_stepwise_one_with_gradients(name, request):
+    mission = request.getfixturevalue(name)
+    rng = np.random.default_rng(7)
+    space = design_space(mission)
+    theta = {k: jnp.asarray(np.clip(v + 0.3 * rng.normal(size=np.shape(v)), space.lower[k],
+                                    space.upper[k]))
+             for k, v in space.init.items()}
+    chi_space = exogenous_space(mission)
+    chi = jnp.asarray(rng.uniform(chi_space.lower, chi_space.upper))
+    fast, slow = rollout_fn(mission), rollout_fn(_stepwise(mission))
+    for a, b in zip(fast(theta, chi), slow(theta, chi)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-10, atol=1e-10)
+
+    def loss(fn):
+        return lambda th, c: jnp.sum(jnp.sin(fn(th, c).table))
+
+    g_fast = jax.grad(loss(fast), argnums=(0, 1))(theta, chi)
+    g_slow = jax.grad(loss(slow), argnums=(0, 1))(theta, chi)
+    for a, b in zip(jax.tree.leaves(g_fast), jax.tree.leaves(g_slow)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-8, atol=1e-8)
