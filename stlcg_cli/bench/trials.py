@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import statistics
@@ -10,9 +11,12 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import SpecError
+
+if TYPE_CHECKING:
+    from ..mission.model import Mission
 
 #: Method labels of the paper's comparison: planner method plus overrides.
 METHODS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -106,23 +110,25 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     from .._jax import init_jax
 
     init_jax(x64=True)
+    import jax.numpy as jnp
     import numpy as np
 
     from ..io import finite_or_none
-    from ..mission.loader import load_mission
-    from ..planning.falsify import Falsifier, FalsifySettings
+    from ..planning.falsify import FalsifySettings
     from ..planning.planfile import write_plan
-    from ..planning.planner import plan, settings_for
-    from ..planning.problem import make_problem
+    from ..planning.planner import falsifier_for, plan, problem_for, settings_for
 
-    mission = load_mission(trial.mission)
+    mission = _mission(trial.mission)
     method, overrides = METHODS[trial.method]
     settings = settings_for(mission, {"method": method, **overrides, **dict(trial.options)})
     start = time.perf_counter()
     result = plan(mission, settings, seed=trial.seed)
     wall = time.perf_counter() - start
-    judge = Falsifier(make_problem(mission, settings.smoothing), FalsifySettings())
     theta = {k: np.asarray(v) for k, v in result.theta.items()}
+    # the default adversary, with its own seed (shares the planner's compiled program when
+    # the mission keeps the default adversary settings)
+    judge = falsifier_for(problem_for(mission, settings), FalsifySettings(),
+                          {k: jnp.asarray(v) for k, v in theta.items()})
     verdict = judge(theta, np.random.default_rng(JUDGE_SEED_OFFSET + trial.seed))
     if plans_dir is not None:
         write_plan(result, Path(plans_dir) / f"{mission.name}-{trial.method}-{trial.seed}.json")
@@ -147,6 +153,21 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
         **_mip_columns(result),
         **certified,
     }
+
+
+def _mission(path: str) -> Mission:
+    """The mission in ``path``, one object per file content for the process: trials of the
+    same mission then share its compiled programs (``planning.programs``)."""
+    from ..mission.loader import load_mission
+    from ..planning.programs import kept
+
+    data = Path(path).read_bytes()
+    digest = hashlib.sha256(data).hexdigest()
+    return kept(_MISSIONS, (str(Path(path).resolve()), digest), lambda: load_mission(path))
+
+
+#: The owner of the kept missions (see ``_mission``).
+_MISSIONS = object()
 
 
 def _certify_columns(mission, theta, trial: Trial) -> dict[str, Any]:

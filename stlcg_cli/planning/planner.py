@@ -40,6 +40,7 @@ from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
+from .programs import kept
 from .search import SearchReport, SearchSettings, Start, search_start
 from .search import validate as validate_search
 
@@ -237,8 +238,7 @@ def plan(
     start = time.perf_counter()
     check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
-    problem = make_problem(mission, settings.smoothing,
-                           constraint_weight=settings.constraint_weight)
+    problem = problem_for(mission, settings)
     space = problem.chi
     dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     theta = initial_theta(mission, dtype)
@@ -264,20 +264,20 @@ def plan(
     count = len(first)
     counterexample = np.zeros(capacity, bool)
 
-    optimizer = make_theta_optimizer(
-        problem,
-        iterations=settings.inner_iterations,
-        learning_rate=settings.learning_rate,
-        objective=settings.objective,
-        temperature=settings.temperature,
-    )
-    falsifier = Falsifier(problem, settings.falsify_settings())
-
     compile_start = time.perf_counter()
     mask0 = jnp.asarray(np.arange(capacity) < count)
     examples0 = jnp.asarray(buffer, dtype)
-    optimizer = optimizer.lower(theta, examples0, mask0).compile()
-    falsifier.warm_up(theta)
+    # Compiled once per process for a mission and these settings (see ``programs``).
+    optimizer = kept(problem, ("optimizer", settings.inner_iterations, settings.learning_rate,
+                               settings.objective, settings.temperature, capacity, str(dtype)),
+                     lambda: make_theta_optimizer(
+                         problem,
+                         iterations=settings.inner_iterations,
+                         learning_rate=settings.learning_rate,
+                         objective=settings.objective,
+                         temperature=settings.temperature,
+                     ).lower(theta, examples0, mask0).compile())
+    falsifier = falsifier_for(problem, settings.falsify_settings(), theta)
     compile_seconds = time.perf_counter() - compile_start
     # The global search picks the starting design (by default only if the initial design's
     # local optimum, which round 1 would compute anyway, violates one of the first examples).
@@ -386,6 +386,26 @@ def plan(
     )
 
 
+def problem_for(mission: Mission, settings: PlannerSettings) -> Problem:
+    """The mission's problem at the settings' smoothing and constraint weight (kept for the
+    process, with the programs compiled from it)."""
+    return kept(mission, ("problem", settings.smoothing, settings.constraint_weight),
+                lambda: make_problem(mission, settings.smoothing,
+                                     constraint_weight=settings.constraint_weight))
+
+
+def falsifier_for(problem: Problem, settings: FalsifySettings, theta: Theta) -> Falsifier:
+    """The compiled adversary for ``problem`` and ``settings`` (kept for the process: the
+    planner's rounds and a judge with the same settings share it)."""
+    def build() -> Falsifier:
+        falsifier = Falsifier(problem, settings)
+        falsifier.warm_up(theta)
+        return falsifier
+
+    dtype = str(next(iter(theta.values())).dtype)
+    return kept(problem, ("falsifier", settings, dtype), build)
+
+
 def has_stalled(before: tuple[float, float] | None, now: tuple[float, float]) -> bool:
     """Whether a cg round made no progress: its worst-case score min(rho, worst margin) rose
     by at most 1e-3 AND its objective over the examples fell by at most 1 %.
@@ -418,8 +438,9 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     dtype = next(iter(theta.values())).dtype
     nominal = jnp.asarray(problem.chi.nominal, dtype)
     # one small program, not an eager rollout (dozens of one-op compiles)
-    terms = jit_once(lambda th, chi: jnp.concatenate(
-        [problem.effort(th, chi)[None], problem.quadratic(th, chi)]))(theta, nominal)
+    report = kept(problem, ("cost-terms",), lambda: jit_once(lambda th, chi: jnp.concatenate(
+        [problem.effort(th, chi)[None], problem.quadratic(th, chi)])))
+    terms = report(theta, nominal)
     effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value
     return {

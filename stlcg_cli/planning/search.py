@@ -40,6 +40,7 @@ from ..errors import SpecError
 from ..mission.spaces import DesignSpace, Theta
 from .optimize import ThetaResult, projected_adam
 from .problem import Problem
+from .programs import kept
 
 SEARCH_MODES = ("auto", "always", "off")
 MIP_SEED_MODES = ("auto", "on", "off")
@@ -322,7 +323,8 @@ def search_start(
     gate_examples = examples.at[0].set(nominal)
     gate_mask = jnp.arange(examples.shape[0]) == 0
     same = count == 1 and bool(np.asarray(mask)[0]) and bool(jnp.all(examples[0] == nominal))
-    score = jit_once(worst_example_fn(problem))  # a few calls: compile time is what counts
+    # a few calls per plan: compile time is what counts; kept for the process
+    score = kept(problem, ("gate-score",), lambda: jit_once(worst_example_fn(problem)))
     local = optimizer(theta0, gate_examples, gate_mask)
     local_nominal = _finite_or_minus_inf(score(local.theta, gate_examples, gate_mask))
     gate[0] = local_nominal
@@ -363,8 +365,10 @@ def search_start(
                                    include_init=settings.continuation)
         dtype = examples.dtype
         batch = {k: jnp.asarray(v, dtype) for k, v in drawn.items()}
-        final, batch_rho = MultiStart(problem, settings)(
-            batch, examples, mask, jnp.asarray(schedule, dtype))
+        multi = kept(problem, ("multistart", settings.objective, settings.temperature,
+                               int(settings.iterations), settings.learning_rate),
+                     lambda: MultiStart(problem, settings))
+        final, batch_rho = multi(batch, examples, mask, jnp.asarray(schedule, dtype))
         for i, kind in enumerate(kinds):
             scores.append(StartScore(len(scores), kind, _finite_or_minus_inf(batch_rho[i])))
             thetas.append({k: v[i] for k, v in final.items()})
