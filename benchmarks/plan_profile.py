@@ -46,7 +46,7 @@ def main() -> None:
     import numpy as np
 
     from stlcg_cli.mission.loader import load_mission
-    from stlcg_cli.planning import planner as P
+    from stlcg_cli.planning import planner
     from stlcg_cli.planning.falsify import Falsifier
     from stlcg_cli.planning.optimize import make_theta_optimizer
     from stlcg_cli.planning.problem import make_problem, sample_uniform
@@ -54,10 +54,10 @@ def main() -> None:
     tick("import stlcg_cli planning")
     mission = load_mission(opts.mission)
     tick("load mission")
-    settings = P.settings_for(mission, {})
+    settings = planner.settings_for(mission, {})
     problem = make_problem(mission, settings.smoothing,
                            constraint_weight=settings.constraint_weight)
-    theta = P.initial_theta(mission, jnp.float64)
+    theta = planner.initial_theta(mission, jnp.float64)
     rng = np.random.default_rng(opts.seed)
     cap = settings.initial_examples + settings.max_rounds
     buf = np.zeros((cap, problem.chi.size))
