@@ -298,30 +298,3 @@ class DesignSections(ReaderBase):
             lo, hi = self.optional_pair(value_node, f"design.actuator_limits.{key}")
             out[key] = (-np.inf if lo is None else lo, np.inf if hi is None else hi)
         return {u: out[u] for u in model.inputs if u in out}
-
-    def check_input(self, key: str, key_node: Node, model: Model, where: str) -> None:
-        if key not in model.inputs:
-            raise self.err(
-                f"unknown input '{key}' in {where}{did_you_mean(key, list(model.inputs))}; "
-                f"model '{model.id}' has inputs: {', '.join(model.inputs)}",
-                key_node,
-            )
-
-    def optional_pair(self, node: Node, what: str) -> tuple[float | None, float | None]:
-        """[lo, hi] where either side may be null (unbounded), not both; lo <= hi."""
-        doc = self.doc
-        if not isinstance(node, SequenceNode):
-            raise self.err(f"{what} must be a list [lo, hi] (null for an open side), got "
-                           f"{doc.describe(node, what)}", node)
-        items = doc.sequence(node, what)
-        if len(items) != 2:
-            raise self.err(f"{what} must be a list [lo, hi] of two numbers (null for an open "
-                           f"side), got {len(items)} entries", node)
-        lo = None if doc.is_null(items[0]) else doc.number(items[0], f"{what}[0] (lo)")
-        hi = None if doc.is_null(items[1]) else doc.number(items[1], f"{what}[1] (hi)")
-        if lo is None and hi is None:
-            raise self.err(f"{what}: both sides are null; give at least one bound", node)
-        if lo is not None and hi is not None and lo > hi:
-            raise self.err(f"{what}: the bounds [{_fmt(lo)}, {_fmt(hi)}] are empty: lo > hi",
-                           node)
-        return lo, hi

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from typing import TypeVar
 
 from yaml.nodes import Node
 
@@ -25,6 +26,9 @@ from ._reading import (
     _fmt,
 )
 from .model import Constraint, Cost
+
+#: An integer or a float setting, returned with its own type.
+_Number = TypeVar("_Number", int, float)
 
 
 class ExtraSections(ReaderBase):
@@ -52,8 +56,7 @@ class ExtraSections(ReaderBase):
                          "the loop) go in design.actuator_limits; to bound the input the "
                          "controller commands, write expr: <input>"},
             )
-            expr_node = f["expr"][1]
-            text = doc.string(expr_node, f"{what}.expr")
+            expr_node, text = self.stl_text(f["expr"][1], f"{what}.expr")
             try:
                 expr = parse_expression(text)
             except SpecError as error:
@@ -186,14 +189,15 @@ class ExtraSections(ReaderBase):
         }
         for key in PLANNER_KEYS:
             if key in f:
-                out[key] = checks[PLANNER_KEYS[key]](f[key][1], f"planner.{key}")
+                value = out[key] = checks[PLANNER_KEYS[key]](f[key][1], f"planner.{key}")
                 limit = SEED_MAX if key == "seed" else COUNTS.get(key)
-                if limit is not None and isinstance(out[key], int) and out[key] > limit:
-                    raise self.err(f"planner.{key} is {out[key]:,}, above the limit of "
+                if limit is not None and isinstance(value, int) and value > limit:
+                    raise self.err(f"planner.{key} is {value:,}, above the limit of "
                                    f"{limit:,}", f[key][1])
-        if "smoothing" in out:
+        smoothing = out.get("smoothing")
+        if isinstance(smoothing, (int, float)):  # a number > 0 when present
             try:
-                check_smoothing(float(out["smoothing"]), "planner.smoothing")
+                check_smoothing(float(smoothing), "planner.smoothing")
             except SpecError as error:
                 raise self.err(error.message, f["smoothing"][1]) from None
         return out
@@ -211,7 +215,8 @@ class ExtraSections(ReaderBase):
             return words[0] if value else words[-1]
         return self.doc.choice(node, what, words)
 
-    def _bounded(self, value: float, node: Node, what: str, least: float, expected: str):
+    def _bounded(self, value: _Number, node: Node, what: str, least: float, expected: str
+                 ) -> _Number:
         if value < least:
             raise self.err(f"{what} must be {expected}, got {_fmt(value)}", node)
         return value

@@ -31,7 +31,6 @@ from ._reading import (
     _IDENTIFIER,
     ReaderBase,
     _expression_names,
-    _fmt,
     _formula_names,
     _intervals,
     _is_keyword,
@@ -56,7 +55,7 @@ class FormulaSections(ReaderBase):
         texts: dict[str, str] = {}
         for key, key_node, value_node in entries:
             self.check_new_name(key, key_node, model, "signal")
-            text = doc.string(value_node, f"signals.{key}")
+            value_node, text = self.stl_text(value_node, f"signals.{key}")
             try:
                 expr = parse_expression(text)
             except SpecError as error:
@@ -97,8 +96,8 @@ class FormulaSections(ReaderBase):
             self.check_new_name(key, key_node, model, "formula")
             if key in signals:
                 raise self.err(f"formula name '{key}' is already a signal's name", key_node)
-            text = doc.string(value_node, f"formulas.{key}")
-            out[key] = _Parsed(key, value_node, text, self.parse_formula(value_node, text))
+            text_node, text = self.stl_text(value_node, f"formulas.{key}")
+            out[key] = _Parsed(key, text_node, text, self.parse_formula(text_node, text))
         return out
 
     def check_formula(
@@ -257,7 +256,7 @@ class FormulaSections(ReaderBase):
             if kind == "box":
                 axes = [(component(k, kn), *self.pair(vn, f"{where}.{k}"))
                         for k, kn, vn in doc.mapping(body, where)]
-                return BoxRegion(tuple(axes))  # type: ignore[arg-type]
+                return BoxRegion(tuple(axes))
             if kind == "ball":
                 b = doc.fields(body, where, ("center", "radius"), required=("center", "radius"))
                 return BallRegion(coordinates(b["center"][1], "center"),
@@ -313,22 +312,3 @@ class FormulaSections(ReaderBase):
             f"{doc.describe(node, what)}",
             node,
         )
-
-    # ------------------------------------------------------------------ design
-
-    def pair(self, node: Node, what: str) -> tuple[float, float]:
-        """A [lo, hi] list with lo <= hi."""
-        doc = self.doc
-        if not isinstance(node, SequenceNode):
-            raise self.err(
-                f"{what} must be a list [lo, hi], got {doc.describe(node, what)}", node
-            )
-        items = doc.sequence(node, what)
-        if len(items) != 2:
-            raise self.err(f"{what} must be a list [lo, hi] of two numbers, got {len(items)}",
-                           node)
-        lo = doc.number(items[0], f"{what}[0] (lo)")
-        hi = doc.number(items[1], f"{what}[1] (hi)")
-        if lo > hi:
-            raise self.err(f"{what}: the box [{_fmt(lo)}, {_fmt(hi)}] is empty: lo > hi", node)
-        return lo, hi

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from ..errors import SpecError
+from ..dynamics.base import Model
+from ..errors import SpecError, did_you_mean
 from ..stl import ast
 from ..stl.parser import (
     parse_expression,
@@ -171,3 +172,98 @@ class ReaderBase:
         if span is None:
             return self.err(message, node)
         return self.doc.relocate(SpecError(message, line=span.line, column=span.column), node)
+
+    def stl_text(self, node: Node, what: str) -> tuple[ScalarNode, str]:
+        """A string of STL text and its scalar node (errors inside the text are placed in it)."""
+        text = self.doc.string(node, what)
+        if not isinstance(node, ScalarNode):  # doc.string accepts scalars only
+            raise self.err(f"{what} must be a string", node)
+        return node, text
+
+    # ------------------------------------------------------------------ names
+
+    def check_new_name(self, key: str, key_node: Node, model: Model, what: str) -> None:
+        """A name the mission defines (a signal or formula) must be usable in STL text."""
+        if not _IDENTIFIER.fullmatch(key):
+            raise self.err(
+                f"{what} name '{key}' is not a valid name (letters, digits and _, not "
+                "starting with a digit)",
+                key_node,
+            )
+        if _is_keyword(key):
+            raise self.err(f"{what} name '{key}' is a keyword of the STL language", key_node)
+        if key == "t":
+            raise self.err(f"{what} name 't' is taken: t is the time signal", key_node)
+        for kind, names in (("state", model.states), ("input", model.inputs)):
+            if key in names:
+                raise self.err(
+                    f"{what} name '{key}' shadows the {kind} '{key}' of model '{model.id}'; "
+                    "choose another name",
+                    key_node,
+                )
+
+    def check_state(self, key: str, key_node: Node, model: Model, where: str) -> None:
+        if key not in model.states:
+            raise self.err(
+                f"unknown state '{key}' in {where}{did_you_mean(key, list(model.states))}; "
+                f"model '{model.id}' has states: {', '.join(model.states)}",
+                key_node,
+            )
+
+    def check_param(self, key: str, key_node: Node, model: Model, where: str) -> None:
+        if key in model.params:
+            return
+        if not model.params:
+            raise self.err(f"{where}: model '{model.id}' has no parameters (got '{key}')",
+                           key_node)
+        raise self.err(
+            f"unknown parameter '{key}' in {where}{did_you_mean(key, list(model.params))}; "
+            f"model '{model.id}' has: {', '.join(model.params)}",
+            key_node,
+        )
+
+    def check_input(self, key: str, key_node: Node, model: Model, where: str) -> None:
+        if key not in model.inputs:
+            raise self.err(
+                f"unknown input '{key}' in {where}{did_you_mean(key, list(model.inputs))}; "
+                f"model '{model.id}' has inputs: {', '.join(model.inputs)}",
+                key_node,
+            )
+
+    # ------------------------------------------------------------------ [lo, hi] pairs
+
+    def pair(self, node: Node, what: str) -> tuple[float, float]:
+        """A [lo, hi] list with lo <= hi."""
+        doc = self.doc
+        if not isinstance(node, SequenceNode):
+            raise self.err(
+                f"{what} must be a list [lo, hi], got {doc.describe(node, what)}", node
+            )
+        items = doc.sequence(node, what)
+        if len(items) != 2:
+            raise self.err(f"{what} must be a list [lo, hi] of two numbers, got {len(items)}",
+                           node)
+        lo = doc.number(items[0], f"{what}[0] (lo)")
+        hi = doc.number(items[1], f"{what}[1] (hi)")
+        if lo > hi:
+            raise self.err(f"{what}: the box [{_fmt(lo)}, {_fmt(hi)}] is empty: lo > hi", node)
+        return lo, hi
+
+    def optional_pair(self, node: Node, what: str) -> tuple[float | None, float | None]:
+        """[lo, hi] where either side may be null (unbounded), not both; lo <= hi."""
+        doc = self.doc
+        if not isinstance(node, SequenceNode):
+            raise self.err(f"{what} must be a list [lo, hi] (null for an open side), got "
+                           f"{doc.describe(node, what)}", node)
+        items = doc.sequence(node, what)
+        if len(items) != 2:
+            raise self.err(f"{what} must be a list [lo, hi] of two numbers (null for an open "
+                           f"side), got {len(items)} entries", node)
+        lo = None if doc.is_null(items[0]) else doc.number(items[0], f"{what}[0] (lo)")
+        hi = None if doc.is_null(items[1]) else doc.number(items[1], f"{what}[1] (hi)")
+        if lo is None and hi is None:
+            raise self.err(f"{what}: both sides are null; give at least one bound", node)
+        if lo is not None and hi is not None and lo > hi:
+            raise self.err(f"{what}: the bounds [{_fmt(lo)}, {_fmt(hi)}] are empty: lo > hi",
+                           node)
+        return lo, hi

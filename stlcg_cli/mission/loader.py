@@ -20,7 +20,7 @@ from yaml.nodes import MappingNode, Node
 
 from ..dynamics.base import Model
 from ..dynamics.registry import get_model
-from ..errors import SpecError, did_you_mean
+from ..errors import SpecError
 from ..limits import HORIZON_STEPS, check_nesting
 from ..stl.parser import (
     resolve_references,
@@ -29,13 +29,11 @@ from ._read_design import DesignSections
 from ._read_extras import ExtraSections
 from ._read_formulas import FormulaSections
 from ._reading import (
-    _IDENTIFIER,
     _MISPLACED,
     MULTIPLE_TOLERANCE,
     REQUIRED,
     TOP_LEVEL,
     _fmt,
-    _is_keyword,
     _Parsed,
 )
 
@@ -100,8 +98,7 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
         known = {*signals, *model.states, *model.inputs, "t"}
         self.region_table, self.group_table = self.regions_and_groups(top, model, signals)
         parsed = self.formulas(top.get("formulas"), model, signals)
-        spec_node = top["spec"][1]
-        spec_text = doc.string(spec_node, "spec")
+        spec_node, spec_text = self.stl_text(top["spec"][1], "spec")
         spec = _Parsed("spec", spec_node, spec_text, self.parse_formula(spec_node, spec_text))
         for p in [*parsed.values(), spec]:
             self.check_formula(p, known, parsed)
@@ -169,18 +166,6 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
                                    f"{_fmt(params[key])}", value_node)
         return model, params
 
-    def check_param(self, key: str, key_node: Node, model: Model, where: str) -> None:
-        if key in model.params:
-            return
-        if not model.params:
-            raise self.err(f"{where}: model '{model.id}' has no parameters (got '{key}')",
-                           key_node)
-        raise self.err(
-            f"unknown parameter '{key}' in {where}{did_you_mean(key, list(model.params))}; "
-            f"model '{model.id}' has: {', '.join(model.params)}",
-            key_node,
-        )
-
     def time(self, node: Node) -> tuple[float, float, int]:
         doc = self.doc
         f = doc.fields(node, "time", ("horizon", "dt"), required=("horizon", "dt"))
@@ -222,33 +207,3 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
             values[key] = self.doc.number(value_node, f"initial_state.{key}")
             nodes[key] = key_node
         return values, nodes
-
-    def check_state(self, key: str, key_node: Node, model: Model, where: str) -> None:
-        if key not in model.states:
-            raise self.err(
-                f"unknown state '{key}' in {where}{did_you_mean(key, list(model.states))}; "
-                f"model '{model.id}' has states: {', '.join(model.states)}",
-                key_node,
-            )
-
-    # ------------------------------------------------------------------ signals and formulas
-
-    def check_new_name(self, key: str, key_node: Node, model: Model, what: str) -> None:
-        """A name the mission defines (a signal or formula) must be usable in STL text."""
-        if not _IDENTIFIER.fullmatch(key):
-            raise self.err(
-                f"{what} name '{key}' is not a valid name (letters, digits and _, not "
-                "starting with a digit)",
-                key_node,
-            )
-        if _is_keyword(key):
-            raise self.err(f"{what} name '{key}' is a keyword of the STL language", key_node)
-        if key == "t":
-            raise self.err(f"{what} name 't' is taken: t is the time signal", key_node)
-        for kind, names in (("state", model.states), ("input", model.inputs)):
-            if key in names:
-                raise self.err(
-                    f"{what} name '{key}' shadows the {kind} '{key}' of model '{model.id}'; "
-                    "choose another name",
-                    key_node,
-                )
