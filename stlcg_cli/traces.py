@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -151,7 +152,9 @@ def _load_checked_csv(text: str, source: str, uniform: bool = True) -> Trace:
     return Trace(signals, dt, source)
 
 
-def _uniform_step(t: np.ndarray, error, strict: bool = True) -> float | None:
+def _uniform_step(
+    t: np.ndarray, error: Callable[[str, int], Exception], strict: bool = True
+) -> float | None:
     """The sample time of a uniformly spaced, increasing t column; errors name the bad row.
 
     With ``strict=False`` a non-uniform (but increasing) column gives None instead of an error.

@@ -112,7 +112,7 @@ def eval_(
     if as_json:
         from ..io import finite_or_none as json_value
 
-        out = {
+        out: dict[str, object] = {
             "formula": format_formula(formula),
             "semantics": "exact" if smoothing is None else "smooth",
             "smoothing": smoothing,
@@ -162,7 +162,8 @@ def _smooth_robustness(
     from .._jax import init_jax
 
     init_jax(x64=True)
-    from ..stl.compile import compile_formula, robustness
+    from ..stl.compile import compile_formula
+    from ..stl.evaluate import robustness
 
     names = signal_names(formula)
     compile_formula(formula, names, dt, smoothing=smoothing, text=text, source=source)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, TypedDict
 
 import numpy as np
 import typer
@@ -14,6 +15,10 @@ import typer
 from ..errors import SpecError
 from ._common import parse_assignments, read_chi_file
 from .exits import OK, VIOLATED, handle_errors
+
+if TYPE_CHECKING:
+    from ..mission.model import Mission
+    from ..mission.spaces import ExogenousSpace
 
 
 @handle_errors
@@ -89,9 +94,9 @@ def simulate(
         else:
             write_atomic(output, dumps({"mission": mission.name, "source": mission.source,
                                         "dt": mission.dt, "runs": runs}))
-    summary = [{**{k: r[k] for k in ("robustness", "formulas", "constraints", "satisfied",
-                                      "effort")},
-                "chi": _compact(r["chi"])} for r in runs]
+    summary = [_Summary(robustness=r["robustness"], formulas=r["formulas"],
+                        constraints=r["constraints"], satisfied=r["satisfied"],
+                        effort=r["effort"], chi=_compact(r["chi"])) for r in runs]
     if as_json:
         from ..io import dumps
 
@@ -124,11 +129,44 @@ def _show(x: float | None) -> str:
     return "n/a" if x is None else f"{x:.6g}"
 
 
-def _runs(mission, space, chis, result, names) -> list[dict]:
+class _Summary(TypedDict):
+    """One run as the summary shows it (chi compacted, no trajectories)."""
+
+    robustness: float | None
+    formulas: dict[str, float | None]
+    constraints: dict[str, float | None]
+    satisfied: bool
+    effort: float
+    chi: dict[str, object]
+
+
+class _Run(TypedDict):
+    """One simulated chi: its values, verdict, margins and trajectories (the JSON output)."""
+
+    chi: dict[str, object]
+    robustness: float | None
+    satisfied: bool
+    constraints: dict[str, float | None]
+    formulas: dict[str, float | None]
+    effort: float
+    time: list[float]
+    states: dict[str, list[float]]
+    inputs: dict[str, list[float]]
+    signals: dict[str, list[float]]
+
+
+def _runs(
+    mission: Mission,
+    space: ExogenousSpace,
+    chis: np.ndarray,
+    result: Mapping[str, np.ndarray],
+    names: list[str],
+) -> list[_Run]:
+    """Each run of a simulated batch, as the JSON output holds it."""
     model = mission.model
     head = len(space.state_index) + len(space.param_names)
     channels = space.components()[head:]
-    runs = []
+    runs: list[_Run] = []
     for b, chi in enumerate(chis):
         values: dict[str, object] = {n: float(chi[i]) for i, n in enumerate(space.names[:head])}
         if channels:
@@ -155,12 +193,13 @@ def _runs(mission, space, chis, result, names) -> list[dict]:
     return runs
 
 
-def _csv(run: dict) -> str:
+def _csv(run: _Run) -> str:
+    """One run's trajectories as CSV: t, then states, inputs and signals."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     columns = [("t", run["time"])]
-    for group in ("states", "inputs", "signals"):
-        columns.extend(run[group].items())
+    for group in (run["states"], run["inputs"], run["signals"]):
+        columns.extend(group.items())
     writer.writerow([c for c, _ in columns])
     for i in range(len(run["time"])):
         writer.writerow([repr(float(values[i])) for _, values in columns])
