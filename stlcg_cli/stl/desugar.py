@@ -14,10 +14,8 @@ from typing import Any
 
 from ..errors import SpecError, did_you_mean
 from . import ast
+from ._spans import ErrorFn
 from .regions import GroupItem, Region, RegionError, region_from_mapping
-
-#: A located error maker: (message, span) -> SpecError.
-ErrorFn = Callable[[str, "ast.Span | None"], SpecError]
 
 
 def make_regions(regions: Mapping[str, object] | None) -> dict[str, Region]:

@@ -14,8 +14,9 @@ from lark import Lark, logger
 
 from stlcg_cli.errors import SpecError
 from stlcg_cli.stl import ast
+from stlcg_cli.stl._grammar import grammar_text
 from stlcg_cli.stl.compile import robustness
-from stlcg_cli.stl.parser import _grammar_text, parse_formula
+from stlcg_cli.stl.parser import parse_formula
 from stlcg_cli.stl.printer import format_formula
 from stlcg_cli.stl.regions import (
     BallRegion,
@@ -70,7 +71,7 @@ def _conflicts(grammar: str, caplog) -> list[str]:
 
 
 def test_the_grammar_has_no_lalr_conflicts(caplog):
-    assert _conflicts(_grammar_text(), caplog) == []
+    assert _conflicts(grammar_text(), caplog) == []
     # the check has teeth: an ambiguous grammar's conflict is seen
     assert _conflicts('start: e\ne: e "+" e | "n"', caplog)
 
