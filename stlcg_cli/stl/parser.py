@@ -12,7 +12,7 @@ import contextlib
 import dataclasses
 import gc
 from collections.abc import Iterator, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from lark import Token, Tree
 from lark.exceptions import VisitError
@@ -25,7 +25,9 @@ from ._spans import located
 from ._surface import REGION_TESTS as REGION_TESTS
 from ._to_ast import FORMULA_LIKE, ToAst, sealed
 from ._units import TIME_UNITS as TIME_UNITS
-from .regions import GroupItem, Region
+
+if TYPE_CHECKING:
+    from .regions import GroupItem, Region
 
 __all__ = [
     "REGION_TESTS",
