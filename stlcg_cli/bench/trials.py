@@ -17,6 +17,8 @@ from ..errors import SpecError
 
 if TYPE_CHECKING:
     from ..mission.model import Mission
+    from ..mission.spaces import Theta
+    from ..planning.planner import PlanResult
 
 #: Method labels of the paper's comparison: planner method plus overrides.
 METHODS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -125,14 +127,14 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     result = plan(mission, settings, seed=trial.seed)
     wall = time.perf_counter() - start
     theta = {k: np.asarray(v) for k, v in result.theta.items()}
+    design = {k: jnp.asarray(v) for k, v in theta.items()}
     # the default adversary, with its own seed (shares the planner's compiled program when
     # the mission keeps the default adversary settings)
-    judge = falsifier_for(problem_for(mission, settings), FalsifySettings(),
-                          {k: jnp.asarray(v) for k, v in theta.items()})
-    verdict = judge(theta, np.random.default_rng(JUDGE_SEED_OFFSET + trial.seed))
+    judge = falsifier_for(problem_for(mission, settings), FalsifySettings(), design)
+    verdict = judge(design, np.random.default_rng(JUDGE_SEED_OFFSET + trial.seed))
     if plans_dir is not None:
         write_plan(result, Path(plans_dir) / f"{mission.name}-{trial.method}-{trial.seed}.json")
-    certified = _certify_columns(mission, theta, trial)
+    certified = _certify_columns(mission, design, trial)
     return {
         "mission": mission.name,
         "method": trial.method,
@@ -170,7 +172,7 @@ def _mission(path: str) -> Mission:
 _MISSIONS = object()
 
 
-def _certify_columns(mission, theta, trial: Trial) -> dict[str, Any]:
+def _certify_columns(mission: Mission, theta: Theta, trial: Trial) -> dict[str, Any]:
     """The certifier's verdict on the plan (None when not asked for)."""
     if trial.certify is None:
         return {"certified": None, "certify_lower": None, "certify_upper": None,
@@ -193,7 +195,7 @@ def _certify_columns(mission, theta, trial: Trial) -> dict[str, Any]:
     }
 
 
-def _mip_columns(result) -> dict[str, Any]:
+def _mip_columns(result: PlanResult) -> dict[str, Any]:
     """The mixed-integer solve's columns (None for the other methods)."""
     from ..io import finite_or_none
 
@@ -267,7 +269,7 @@ def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
     for key in dict.fromkeys((r["mission"], r["method"]) for r in rows):
         group = [r for r in rows if (r["mission"], r["method"]) == key]
 
-        def med(field: str, g: list = group) -> float:
+        def med(field: str, g: list[dict[str, Any]] = group) -> float:
             return statistics.median(float(r[field]) for r in g)
 
         mean_wall = statistics.mean(float(r["wall_s"]) for r in group)
@@ -365,24 +367,26 @@ def run_bench(
         except ImportError:
             raise SpecError("--scheduler needs Dask: pip install 'stlplan[dask]'") from None
         try:
-            client = Client(scheduler, timeout=connect_timeout)
+            # distributed's Client and as_completed have unannotated signatures
+            client = Client(scheduler, timeout=connect_timeout)  # type: ignore[no-untyped-call]
         except (OSError, TimeoutError) as err:
             raise SpecError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
         with client:
-            futures = client.map(run_trial, todo, plans_dir=str(plans), pure=False)
-            for i, future in enumerate(as_completed(futures), 1):
-                record(future.result(), i)
+            tasks = client.map(run_trial, todo, plans_dir=str(plans), pure=False)
+            for i, task in enumerate(as_completed(tasks), 1):  # type: ignore[no-untyped-call]
+                record(task.result(), i)
     elif workers <= 1:
         for i, trial in enumerate(todo, 1):
             record(run_trial(trial, str(plans)), i)
     else:
+        import concurrent.futures
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
 
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers,
+                                                    mp_context=context) as pool:
             futures = [pool.submit(run_trial, t, str(plans)) for t in todo]
-            for i, future in enumerate(as_completed(futures), 1):
+            for i, future in enumerate(concurrent.futures.as_completed(futures), 1):
                 record(future.result(), i)
     write_atomic(out_dir / "results.csv", rows_csv(rows))
     write_atomic(out_dir / "summary.md", summary_markdown(rows))

@@ -9,7 +9,9 @@ shapes, so repeated calls (one per planner round) never recompile.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple, TypeAlias
 
 import jax
 import jax.numpy as jnp
@@ -84,6 +86,25 @@ class FalsifyResult:
         return None
 
 
+class _Found(NamedTuple):
+    """What one compiled search returns (a pytree of arrays; see ``FalsifyResult``)."""
+
+    chi: jax.Array  # (d,) the worst chi for the spec
+    rho: jax.Array
+    rho_smooth: jax.Array
+    formulas: jax.Array
+    rho_nominal: jax.Array
+    effort_nominal: jax.Array
+    margins: jax.Array  # (n_c,) each constraint's lowest margin
+    chis: jax.Array  # (n_c, d) and where it occurs
+    steps: jax.Array  # (n_c,) the time step of that margin
+    nominal_margins: jax.Array  # (n_c,) the margins at the nominal chi
+
+
+#: The local searches' scan carry: (z, Adam state, best chi and best values per objective).
+_Carry: TypeAlias = tuple[jax.Array, optax.OptState, jax.Array, jax.Array]
+
+
 class Falsifier:
     """The compiled adversary for one problem and settings: one jitted search per call."""
 
@@ -118,14 +139,14 @@ class Falsifier:
         def nan_low(v: jax.Array) -> jax.Array:
             return jnp.where(jnp.isnan(v), -jnp.inf, v)
 
-        def local(theta: Theta, starts: jax.Array):
+        def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
             z0 = jnp.where(width > 0, (starts - lower) / jnp.where(width > 0, width, 1.0), 0.0)
             state = optimizer.init(z0)
             v0 = exact(theta, starts)  # (S, 1 + n_c)
             # every objective's best over the iterates of each start
             best_chi0 = jnp.broadcast_to(starts[:, None, :], (*v0.shape, starts.shape[1]))
 
-            def step(carry, _):
+            def step(carry: _Carry, _: None) -> tuple[_Carry, None]:
                 z, opt_state, best_chi, best_v = carry
                 chi = lower + z * width
                 g = smooth_grad(theta, chi, goal_j) * width
@@ -143,7 +164,7 @@ class Falsifier:
             (_, _, best_chi, best_v), _ = jax.lax.scan(step, carry, None, length=iterations)
             return best_chi, best_v  # (S, 1 + n_c, d), (S, 1 + n_c)
 
-        def search(theta: Theta, cands: jax.Array, nominal: jax.Array):
+        def search(theta: Theta, cands: jax.Array, nominal: jax.Array) -> _Found:
             v = exact(theta, cands)  # (B, 1 + n_c)
             order = jnp.argsort(nan_low(v), axis=0)  # lowest first (NaN first), per objective
             rank = jnp.concatenate([
@@ -170,7 +191,7 @@ class Falsifier:
             else:
                 steps = jnp.zeros((0,), int)
             nominal_v = problem.values_exact(theta, nominal)
-            return (
+            return _Found(
                 chi,
                 values[0],
                 problem.rho_smooth(theta, chi),
@@ -183,13 +204,14 @@ class Falsifier:
                 nominal_v[1:],
             )
 
-        self._search = jax.jit(search)
+        self._jitted = jax.jit(search)
+        self._search: Callable[[Theta, jax.Array, jax.Array], _Found] = self._jitted
 
     def warm_up(self, theta: Theta) -> None:
         """Compile the search now, without running it (timings separate the two)."""
         dtype = next(iter(theta.values())).dtype
         d = self.problem.chi.size
-        self._search = self._search.lower(
+        self._search = self._jitted.lower(
             theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype)
         ).compile()
 
@@ -215,21 +237,20 @@ class Falsifier:
         dtype = next(iter(theta.values())).dtype
         cands = jnp.asarray(self.candidates(rng, extra), dtype)
         nominal = jnp.asarray(self.problem.chi.nominal, dtype)
-        (chi, rho, rho_smooth, formulas, rho_nominal, effort_nominal, margins, chis, steps,
-         nominal_margins) = self._search(theta, cands, nominal)
+        found = self._search(theta, cands, nominal)
         return FalsifyResult(
-            chi=np.asarray(chi),
-            rho=float(rho),
-            rho_smooth=float(rho_smooth),
-            formulas=np.asarray(formulas),
-            rho_nominal=float(rho_nominal),
-            effort_nominal=float(effort_nominal),
+            chi=np.asarray(found.chi),
+            rho=float(found.rho),
+            rho_smooth=float(found.rho_smooth),
+            formulas=np.asarray(found.formulas),
+            rho_nominal=float(found.rho_nominal),
+            effort_nominal=float(found.effort_nominal),
             evaluated=1 if self.problem.chi.size == 0 else int(
                 s.budget + self._starts * (s.iterations + 1)),
             seconds=time.perf_counter() - start,
             constraint_names=tuple(self.problem.constraint_names),
-            constraint_margins=np.asarray(margins, float),
-            constraint_chis=np.asarray(chis, float),
-            constraint_steps=np.asarray(steps, int),
-            constraints_nominal=np.asarray(nominal_margins, float),
+            constraint_margins=np.asarray(found.margins, float),
+            constraint_chis=np.asarray(found.chis, float),
+            constraint_steps=np.asarray(found.steps, int),
+            constraints_nominal=np.asarray(found.nominal_margins, float),
         )

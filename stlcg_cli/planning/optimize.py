@@ -7,7 +7,7 @@ buffer with a mask, so adding counterexamples never changes a shape and never re
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import NamedTuple, TypeAlias
 
 import jax
 import jax.numpy as jnp
@@ -23,6 +23,10 @@ class ThetaResult(NamedTuple):
     theta: Theta  # the best iterate (lowest loss) seen
     loss: jax.Array  # its loss
     losses: jax.Array  # the loss at every iteration
+
+
+#: The projected-Adam scan's carry: (theta, Adam state, best iterate, its loss).
+_Carry: TypeAlias = tuple[Theta, optax.OptState, Theta, jax.Array]
 
 
 def example_loss(
@@ -67,8 +71,9 @@ def make_theta_optimizer(
     learning_rate: float,
     objective: str = "mean",
     temperature: float = 10.0,
-) -> Callable[[Theta, jax.Array, jax.Array], ThetaResult]:
-    """A jitted (theta0, examples, mask) -> ThetaResult minimising the example loss in the box."""
+) -> jax.stages.Wrapped:
+    """A jitted (theta0, examples, mask) -> ThetaResult minimising the example loss in the box
+    (a ``jax.stages.Wrapped``, so the planner can lower and compile it ahead of time)."""
     loss = example_loss(problem, objective, temperature)
     lower, upper = problem.theta_bounds()
     return jax.jit(projected_adam(loss, lower, upper, iterations=iterations,
@@ -94,7 +99,7 @@ def projected_adam(
         state = optimizer.init(theta0)
         init_loss = loss(theta0, *args)
 
-        def step(carry, _):
+        def step(carry: _Carry, _: None) -> tuple[_Carry, jax.Array]:
             theta, opt_state, best, best_loss = carry
             value, grad = value_and_grad(theta, *args)
             grad = jax.tree.map(lambda g: jnp.where(jnp.isfinite(g), g, 0.0), grad)

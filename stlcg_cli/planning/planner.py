@@ -41,7 +41,7 @@ from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
 from .programs import kept
-from .search import SearchReport, SearchSettings, Start, search_start
+from .search import OptimizerFn, SearchReport, SearchSettings, Start, search_start
 from .search import validate as validate_search
 
 METHODS = ("cg", "dr", "nominal", "mip")
@@ -192,7 +192,7 @@ class PlanResult:
     mission: Mission
     settings: PlannerSettings
     seed: int
-    theta: Theta
+    theta: dict[str, np.ndarray]
     examples: np.ndarray
     counterexample: np.ndarray  # bool per example
     history: list[Round]
@@ -240,7 +240,7 @@ def plan(
     rng = np.random.default_rng(seed)
     problem = problem_for(mission, settings)
     space = problem.chi
-    dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    dtype = jnp.float64 if jax.config.read("jax_enable_x64") else jnp.float32
     theta = initial_theta(mission, dtype)
     # Without exogenous parameters there is one chi (of size 0): plan it as the nominal
     # method does, whatever the method asked for.
@@ -267,16 +267,18 @@ def plan(
     compile_start = time.perf_counter()
     mask0 = jnp.asarray(np.arange(capacity) < count)
     examples0 = jnp.asarray(buffer, dtype)
+
+    def build_optimizer() -> OptimizerFn:
+        jitted = make_theta_optimizer(problem, iterations=settings.inner_iterations,
+                                      learning_rate=settings.learning_rate,
+                                      objective=settings.objective,
+                                      temperature=settings.temperature)
+        return jitted.lower(theta, examples0, mask0).compile()
+
     # Compiled once per process for a mission and these settings (see ``programs``).
-    optimizer = kept(problem, ("optimizer", settings.inner_iterations, settings.learning_rate,
-                               settings.objective, settings.temperature, capacity, str(dtype)),
-                     lambda: make_theta_optimizer(
-                         problem,
-                         iterations=settings.inner_iterations,
-                         learning_rate=settings.learning_rate,
-                         objective=settings.objective,
-                         temperature=settings.temperature,
-                     ).lower(theta, examples0, mask0).compile())
+    key = ("optimizer", settings.inner_iterations, settings.learning_rate, settings.objective,
+           settings.temperature, capacity, str(dtype))
+    optimizer = kept(problem, key, build_optimizer)
     falsifier = falsifier_for(problem, settings.falsify_settings(), theta)
     compile_seconds = time.perf_counter() - compile_start
     # The global search picks the starting design (by default only if the initial design's
@@ -355,6 +357,8 @@ def plan(
                 retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
             notes.append(f"round {r}: not robust yet; the global search ran "
                          f"({begin.report.best.kind} start won)")
+    if worst is None:  # unreachable: rounds >= 1, and every round runs the falsifier
+        raise RuntimeError("the planner ran no round")
     # The first search ran before the loop; a second chance ran inside it.
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(np.all(np.isfinite(np.asarray(v)))) for v in theta.values())
@@ -437,9 +441,12 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     ``total`` (J without the robustness term)."""
     dtype = next(iter(theta.values())).dtype
     nominal = jnp.asarray(problem.chi.nominal, dtype)
+
+    def terms_of(th: Theta, chi: jax.Array) -> jax.Array:
+        return jnp.concatenate([problem.effort(th, chi)[None], problem.quadratic(th, chi)])
+
     # one small program, not an eager rollout (dozens of one-op compiles)
-    report = kept(problem, ("cost-terms",), lambda: jit_once(lambda th, chi: jnp.concatenate(
-        [problem.effort(th, chi)[None], problem.quadratic(th, chi)])))
+    report = kept(problem, ("cost-terms",), lambda: jit_once(terms_of))
     terms = report(theta, nominal)
     effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value
@@ -472,7 +479,7 @@ def _plan_mip(
     solved = solve_mip(mission, chis, gain=gain, time_limit=settings.mip_time_limit,
                        facets=settings.mip_facets, seed=seed)
     report = solved.report
-    dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
+    dtype = jnp.float64 if jax.config.read("jax_enable_x64") else jnp.float32
     theta = {k: jnp.asarray(v, dtype) for k, v in solved.theta.items()}
     falsifier = Falsifier(problem, settings.falsify_settings())
     judge_start = time.perf_counter()

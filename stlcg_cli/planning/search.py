@@ -39,7 +39,7 @@ from .._jax import jit_once
 from ..errors import SpecError
 from ..mission.spaces import DesignSpace, Theta
 from .optimize import ThetaResult, projected_adam
-from .problem import Problem
+from .problem import Problem, ThetaChiFn
 from .programs import kept
 
 SEARCH_MODES = ("auto", "always", "off")
@@ -52,6 +52,10 @@ DRAWN_KINDS = ("random", "constant", "near")
 NEAR = 0.1
 
 OptimizerFn = Callable[[Theta, jax.Array, jax.Array], ThetaResult]
+#: (theta, examples, mask) -> a scalar: a loss or a score over the masked examples.
+ExamplesFn = Callable[[Theta, jax.Array, jax.Array], jax.Array]
+#: (theta, examples, mask, k) -> the example loss at smoothing k.
+LossAtFn = Callable[[Theta, jax.Array, jax.Array, jax.Array], jax.Array]
 
 
 @dataclass(frozen=True)
@@ -175,7 +179,7 @@ def validate(settings: SearchSettings) -> None:
         raise SpecError(f"mip_seed_time_limit must be positive, got {settings.mip_time_limit}")
 
 
-def loss_at(problem: Problem, objective: str, temperature: float):
+def loss_at(problem: Problem, objective: str, temperature: float) -> LossAtFn:
     """(theta, examples, mask, k) -> the planner's example loss (``optimize.example_loss``)
     with the spec's smooth robustness at k: the mean of J over the masked examples, or the
     soft worst case, plus mu times the hard constraints' violation summed over the examples."""
@@ -200,10 +204,11 @@ def loss_at(problem: Problem, objective: str, temperature: float):
     return loss
 
 
-def worst_example_fn(problem: Problem) -> Callable[[Theta, jax.Array, jax.Array], jax.Array]:
+def worst_example_fn(problem: Problem) -> ExamplesFn:
     """(theta, examples, mask) -> the exact robustness of theta, worst over the masked
     examples, and never above any hard constraint's exact margin there (NaN counts as -inf):
     positive only if the spec and every constraint hold on every example."""
+    exact: ThetaChiFn
     if problem.has_constraints and problem.values_exact is not None:
         def combined(th: Theta, chi: jax.Array) -> jax.Array:
             v = problem.values_exact(th, chi)
@@ -237,8 +242,9 @@ class MultiStart:
         batched = jax.vmap(run, in_axes=(0, None, None, None))
         worst = jax.vmap(worst_example_fn(problem), in_axes=(0, None, None))
 
-        def program(starts: Theta, examples: jax.Array, mask: jax.Array, ks: jax.Array):
-            def stage(thetas: Theta, k: jax.Array):
+        def program(starts: Theta, examples: jax.Array, mask: jax.Array,
+                    ks: jax.Array) -> tuple[Theta, jax.Array]:
+            def stage(thetas: Theta, k: jax.Array) -> tuple[Theta, None]:
                 return batched(thetas, examples, mask, k).theta, None
 
             final, _ = jax.lax.scan(stage, starts, ks)
@@ -267,11 +273,11 @@ def draw_starts(
     kinds = (["init"] if include_init else []) + [
         DRAWN_KINDS[i % len(DRAWN_KINDS)] for i in range(count - int(include_init))]
     out: dict[str, np.ndarray] = {}
-    for key, init in theta0.items():
-        init = np.asarray(init, float)
+    for key, value in theta0.items():
+        init = np.asarray(value, float)
         lo = np.where(np.isfinite(design.lower[key]), design.lower[key], init - 1.0)
         hi = np.where(np.isfinite(design.upper[key]), design.upper[key], init + 1.0)
-        rows = []
+        rows: list[np.ndarray] = []
         for kind in kinds:
             if kind == "init" or key == "K":
                 rows.append(init)
@@ -391,7 +397,7 @@ def _mip_seed(
     examples: jax.Array,
     mask: jax.Array,
     optimizer: OptimizerFn,
-    score: Callable[[Theta, jax.Array, jax.Array], jax.Array],
+    score: ExamplesFn,
     seed: int,
 ) -> tuple[MipSeedReport, tuple[Theta, ThetaResult | None, float] | None]:
     """Solve the nominal MILP (if it can be) and polish its plan with the planner's optimiser;
