@@ -14,209 +14,43 @@ passes, so that no baseline gets less optimisation than cg may spend.
 
 mip solves one mixed-integer program over the nominal chi (or given examples) with HiGHS
 (see ``mip``); its plan is then judged by the same falsifier as every other method.
+
+The planner is split along its seams: settings in ``_plan_settings`` (``settings_for``), the
+result types in ``_plan_result``, the cost and constraint report in ``_plan_report`` and the
+mip path in ``_plan_mip``; this module holds the loop and re-exports the rest, so every name
+is still importable from here.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from dataclasses import replace
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import jit_once
-from ..errors import SpecError
-from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
 from ..verdicts import PlanStatus
+from ._plan_mip import plan_mip
+from ._plan_report import constraint_notes as constraint_notes
+from ._plan_report import cost_terms as cost_terms
+from ._plan_result import PlanResult as PlanResult
+from ._plan_result import ProgressFn as ProgressFn
+from ._plan_result import Round as Round
+from ._plan_settings import METHODS as METHODS
+from ._plan_settings import PlannerSettings as PlannerSettings
+from ._plan_settings import settings_dict as settings_dict
+from ._plan_settings import settings_for as settings_for
 from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
-from .mip import MipReport
-from .optimize import OBJECTIVES, make_theta_optimizer
-from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
+from .optimize import make_theta_optimizer
+from .problem import Problem, make_problem, sample_uniform
 from .programs import kept
-from .search import OptimizerFn, SearchReport, SearchSettings, Start, search_start
-from .search import validate as validate_search
-
-METHODS = ("cg", "dr", "nominal", "mip")
-
-
-@dataclass(frozen=True)
-class PlannerSettings:
-    """Every setting of a planning run (the mission's ``planner:`` block, then flags)."""
-
-    method: str = "cg"
-    initial_examples: int = 8
-    max_rounds: int = 10
-    smoothing: float = 1000.0
-    tolerance: float = 0.1
-    inner_iterations: int = 500
-    learning_rate: float = 0.05
-    objective: str = "mean"
-    temperature: float = 10.0
-    dr_examples: int = 32
-    adversary_budget: int = 512
-    adversary_restarts: int = 16
-    adversary_iterations: int = 100
-    mip_time_limit: float = 60.0
-    mip_facets: int = 16
-    #: mu of the exact penalty on hard-constraint violation (see ``problem.Problem``).
-    constraint_weight: float = CONSTRAINT_WEIGHT
-    # the global search for the starting design (see ``search``)
-    search: str = "auto"
-    starts: int = 16
-    continuation: bool = True
-    mip_seed: str = "auto"
-    mip_seed_time_limit: float = 15.0
-
-    def falsify_settings(self) -> FalsifySettings:
-        return FalsifySettings(
-            budget=self.adversary_budget,
-            restarts=self.adversary_restarts,
-            iterations=self.adversary_iterations,
-        )
-
-    def search_settings(self) -> SearchSettings:
-        return SearchSettings(
-            mode=self.search,
-            starts=self.starts,
-            continuation=self.continuation,
-            mip_seed=self.mip_seed,
-            mip_time_limit=self.mip_seed_time_limit,
-            mip_facets=self.mip_facets,
-            smoothing=self.smoothing,
-            iterations=self.inner_iterations,
-            learning_rate=self.learning_rate,
-            objective=self.objective,
-            temperature=self.temperature,
-        )
-
-
-#: planner: keys of a mission file, each the PlannerSettings field of the same name.
-_FROM_MISSION = (
-    "method",
-    "initial_examples",
-    "max_rounds",
-    "smoothing",
-    "tolerance",
-    "inner_iterations",
-    "adversary_iterations",
-    "objective",
-    "dr_examples",
-    "mip_time_limit",
-    "mip_facets",
-    "search",
-    "starts",
-    "continuation",
-    "mip_seed",
-    "mip_seed_time_limit",
-)
-
-
-def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -> PlannerSettings:
-    """Defaults, then the mission's planner block, then explicit overrides (None = unset)."""
-    values: dict[str, Any] = {}
-    for key in _FROM_MISSION:
-        if key in mission.planner:
-            values[key] = mission.planner[key]
-    for key, value in (overrides or {}).items():
-        if value is not None:
-            values[key] = value
-    settings = replace(PlannerSettings(), **values)
-    if settings.method not in METHODS:
-        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'")
-    if settings.objective not in OBJECTIVES:
-        raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
-                        f"got '{settings.objective}'")
-    for name in ("initial_examples", "max_rounds", "inner_iterations", "dr_examples",
-                 "adversary_budget", "adversary_restarts", "adversary_iterations"):
-        label = _setting_label(name)
-        if int(getattr(settings, name)) < 1:
-            raise SpecError(f"{label} must be at least 1, got {getattr(settings, name)}")
-        check_count(name, int(getattr(settings, name)), option=label)
-    if not settings.mip_time_limit > 0:
-        raise SpecError(f"{_setting_label('mip_time_limit')} must be positive, got "
-                        f"{settings.mip_time_limit}")
-    if int(settings.mip_facets) < 4:
-        raise SpecError(f"{_setting_label('mip_facets')} must be at least 4, got "
-                        f"{settings.mip_facets}")
-    check_smoothing(float(settings.smoothing), _setting_label("smoothing"))
-    if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
-        raise SpecError(f"constraint_weight must be a positive number, got "
-                        f"{settings.constraint_weight}")
-    if int(settings.starts) < 1:
-        raise SpecError(f"{_setting_label('starts')} must be at least 1, got {settings.starts}")
-    validate_search(settings.search_settings())
-    check_count("starts", int(settings.starts), option=_setting_label("starts"))
-    return settings
-
-
-#: The `stlplan plan` option of each planner setting that has one.
-_OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
-            "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
-            "smoothing": "--smoothing", "mip_time_limit": "--time-limit",
-            "mip_facets": "--facets", "starts": "--starts"}
-
-
-def _setting_label(name: str) -> str:
-    """A planner setting as messages name it: the mission's key and its option, if any."""
-    option = _OPTIONS.get(name)
-    where = option or "the mission's planner block"
-    return f"planner setting {name} ({where})"
-
-
-@dataclass
-class Round:
-    """What one round of the loop did."""
-
-    round: int
-    objective: float
-    worst_chi: np.ndarray
-    worst_rho: float
-    worst_rho_smooth: float
-    examples: int
-    seconds: float
-    worst_margin: float = math.inf  # the lowest hard-constraint margin found (inf: none)
-
-
-@dataclass
-class PlanResult:
-    """The outcome of a planning run (serialised by ``planfile``)."""
-
-    mission: Mission
-    settings: PlannerSettings
-    seed: int
-    theta: dict[str, np.ndarray]
-    examples: np.ndarray
-    counterexample: np.ndarray  # bool per example
-    history: list[Round]
-    worst: FalsifyResult
-    worst_formulas: np.ndarray
-    effort_nominal: float
-    rho_nominal: float
-    compile_seconds: float
-    optimise_seconds: float
-    total_seconds: float
-    status: PlanStatus  # robust (the worst case found satisfies the spec) | not-robust | failed
-    notes: list[str] = field(default_factory=list)
-    mip: MipReport | None = None  # the mixed-integer solve, for method mip
-    #: The cost terms at the nominal chi: effort (N s), and the weighted effort, state, input,
-    #: terminal and total cost (see ``cost_terms``).
-    cost: dict[str, float] = field(default_factory=dict)
-    search: SearchReport | None = None  # the global search for the starting design
-
-    @property
-    def succeeded(self) -> bool:
-        return self.status == PlanStatus.ROBUST
-
-
-ProgressFn = Callable[[Round], None]
+from .search import OptimizerFn, Start, search_start
 
 
 def plan(
@@ -234,7 +68,7 @@ def plan(
     mission's initial K) are for method mip only.
     """
     if settings.method == "mip":
-        return _plan_mip(mission, settings, seed, progress, mip_examples, mip_gain)
+        return plan_mip(mission, settings, seed, progress, mip_examples, mip_gain)
     start = time.perf_counter()
     check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
@@ -423,103 +257,3 @@ def has_stalled(before: tuple[float, float] | None, now: tuple[float, float]) ->
     (score0, objective0), (score, objective) = before, now
     return score - score0 <= 1e-3 and objective0 - objective <= 0.01 * abs(objective0)
 
-
-def constraint_notes(worst: FalsifyResult, dt: float) -> list[str]:
-    """One note per hard constraint the adversary found violated."""
-    return [
-        f"constraint '{name}' is violated by {-float(margin):.6g} at t = {int(step) * dt:g} s "
-        "on the adversary's worst chi for it"
-        for name, margin, step in zip(worst.constraint_names, worst.constraint_margins,
-                                      worst.constraint_steps)
-        if margin < 0
-    ]
-
-
-def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
-    """The cost terms of theta at the nominal chi: ``effort`` (dt sum ||u||_1) and the
-    weighted ``effort_cost``, ``state_cost``, ``input_cost``, ``terminal_cost`` and their
-    ``total`` (J without the robustness term)."""
-    dtype = next(iter(theta.values())).dtype
-    nominal = jnp.asarray(problem.chi.nominal, dtype)
-
-    def terms_of(th: Theta, chi: jax.Array) -> jax.Array:
-        return jnp.concatenate([problem.effort(th, chi)[None], problem.quadratic(th, chi)])
-
-    # one small program, not an eager rollout (dozens of one-op compiles)
-    report = kept(problem, ("cost-terms",), lambda: jit_once(terms_of))
-    terms = report(theta, nominal)
-    effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
-    weighted = float(problem.mission.cost.effort_weight) * effort_value
-    return {
-        "effort": effort_value,
-        "effort_cost": weighted,
-        "state_cost": state,
-        "input_cost": control,
-        "terminal_cost": terminal,
-        "total": weighted + state + control + terminal,
-    }
-
-
-def _plan_mip(
-    mission: Mission,
-    settings: PlannerSettings,
-    seed: int,
-    progress: ProgressFn | None,
-    examples: np.ndarray | None,
-    gain: np.ndarray | None,
-) -> PlanResult:
-    """One mixed-integer solve, then the falsifier's verdict on its plan."""
-    from .mip import check_encodable, solve_mip
-
-    start = time.perf_counter()
-    check_encodable(mission)
-    problem = make_problem(mission, settings.smoothing)
-    space = problem.chi
-    chis = space.nominal[None] if examples is None else np.atleast_2d(examples)
-    solved = solve_mip(mission, chis, gain=gain, time_limit=settings.mip_time_limit,
-                       facets=settings.mip_facets, seed=seed)
-    report = solved.report
-    dtype = jnp.float64 if jax.config.read("jax_enable_x64") else jnp.float32
-    theta = {k: jnp.asarray(v, dtype) for k, v in solved.theta.items()}
-    falsifier = Falsifier(problem, settings.falsify_settings())
-    judge_start = time.perf_counter()
-    worst = falsifier(theta, np.random.default_rng(seed))
-    objective = -report.objective if report.has_solution else math.nan
-    entry = Round(1, objective, worst.chi, worst.rho, worst.rho_smooth, len(chis),
-                  time.perf_counter() - judge_start + report.solver_seconds)
-    if progress is not None:
-        progress(entry)
-    notes = [f"mip: {report.status}, gap {report.gap:.3g}, {report.solver_seconds:.1f} s in "
-             f"{report.solver}; {report.continuous} continuous and {report.binary} binary "
-             f"variables, {report.constraints} constraints; claimed robustness "
-             f"{report.claimed_rho:.6g}, re-simulated {min(report.resimulated_rho):.6g}"]
-    if not report.has_solution:
-        notes.append("mip: the solver found no solution; the plan file holds the initial "
-                     "design")
-        status = PlanStatus.FAILED
-    else:
-        status = PlanStatus.ROBUST if worst.rho > 0 else PlanStatus.NOT_ROBUST
-    return PlanResult(
-        mission=mission,
-        settings=settings,
-        seed=seed,
-        theta={k: np.asarray(v) for k, v in theta.items()},
-        examples=np.asarray(chis, float),
-        counterexample=np.zeros(len(chis), bool),
-        history=[entry],
-        worst=worst,
-        worst_formulas=worst.formulas,
-        effort_nominal=worst.effort_nominal,
-        rho_nominal=worst.rho_nominal,
-        compile_seconds=report.build_seconds,
-        optimise_seconds=report.solver_seconds,
-        total_seconds=time.perf_counter() - start,
-        status=status,
-        notes=notes,
-        mip=report,
-        cost=cost_terms(problem, theta),
-    )
-
-
-def settings_dict(settings: PlannerSettings) -> dict[str, Any]:
-    return asdict(settings)
