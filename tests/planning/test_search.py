@@ -3,6 +3,7 @@ two small missions where plain local cg fails from the initial design and the se
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -223,7 +224,7 @@ def test_mip_seed_joins_the_starts(moat, monkeypatch):
     assert report.best.kind == "mip" and report.best.rho > 0
     assert result.status == "robust"
     # without HiGHS the seed is skipped with a note, not an error
-    monkeypatch.setattr(search_mod.importlib.util, "find_spec", lambda name: None)
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
     result = plan(moat, settings, 0)
     assert not result.search.mip.ran and "HiGHS" in result.search.mip.note
     assert [s.kind for s in result.search.scores] == ["local"]

@@ -1,0 +1,91 @@
+"""The mixed-integer seed: the nominal MILP's plan (HiGHS, short time limit), polished by the
+planner's optimiser, as one more candidate start for linear models."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import SpecError
+from ..mission.spaces import Theta
+from ._search_report import MipSeedReport, finite_or_minus_inf
+from ._search_settings import ExamplesFn, OptimizerFn, SearchSettings
+from .optimize import ThetaResult
+from .problem import Problem
+
+
+def mip_seed(
+    problem: Problem,
+    settings: SearchSettings,
+    theta0: Theta,
+    examples: jax.Array,
+    mask: jax.Array,
+    optimizer: OptimizerFn,
+    score: ExamplesFn,
+    seed: int,
+) -> tuple[MipSeedReport, tuple[Theta, ThetaResult | None, float] | None]:
+    """Solve the nominal MILP (if it can be) and polish its plan with the planner's optimiser;
+    the report and (theta, its optimiser result or None, exact worst-example robustness)."""
+    mission = problem.mission
+    t0 = time.perf_counter()
+
+    def skipped(note: str) -> tuple[MipSeedReport, None]:
+        return MipSeedReport(False, "skipped", note, time.perf_counter() - t0, math.nan), None
+
+    if mission.model.linear is None:
+        return skipped(f"model '{mission.model.id}' is not linear")
+    if importlib.util.find_spec("highspy") is None:
+        return skipped("HiGHS is not installed (pip install 'stlplan[mip]')")
+    from .mip import check_encodable, solve_mip
+
+    try:
+        # a seed: quadratic costs are left to the optimiser that polishes it
+        check_encodable(mission, ignore_quadratic=True)
+        solved = solve_mip(mission, problem.chi.nominal[None], time_limit=settings.mip_time_limit,
+                           facets=settings.mip_facets, seed=seed, ignore_quadratic=True,
+                           surrogates=True, relative_gap=0.1,  # a seed needs no proof
+                           constraint_slack=_seed_slack(problem, theta0, settings))
+    except SpecError as err:
+        return skipped(f"the spec or design is not MIP-encodable: {err.message}")
+    report = solved.report
+    if not report.has_solution:
+        return MipSeedReport(True, report.status, "no solution within the time limit",
+                             time.perf_counter() - t0, math.nan), None
+    dtype = examples.dtype
+    raw = {k: jnp.asarray(v, dtype) for k, v in solved.theta.items()}
+    raw_rho = finite_or_minus_inf(score(raw, examples, mask))
+    polished = optimizer(raw, examples, mask)
+    polished_rho = finite_or_minus_inf(score(polished.theta, examples, mask))
+    note = (f"nominal MILP {report.status} in {report.solver_seconds:.1f} s (claimed robustness "
+            f"{report.claimed_rho:.6g}); polished by the optimiser: {polished_rho:.6g}")
+    out = MipSeedReport(True, report.status, note, time.perf_counter() - t0, raw_rho)
+    if polished_rho >= raw_rho:
+        return out, (polished.theta, polished, polished_rho)
+    return out, (raw, None, raw_rho)
+
+
+def _seed_slack(problem: Problem, theta0: Theta, settings: SearchSettings) -> np.ndarray:
+    """(n_constraints, N): how far inside its bounds the nominal MILP keeps each hard
+    constraint at each step. The sum of the soft margin's largest error (so the polishing
+    optimiser's penalty does not push the seed away) and the most the exogenous box can move
+    the margin, |d margin / d chi| . half-width at the nominal chi (exact for the affine
+    closed loops the MILP encodes: there the derivative does not depend on the design)."""
+    mission = problem.mission
+    n = mission.steps + 1
+    soft = math.log(2 * n) / settings.smoothing
+    names = problem.constraint_names
+    if not names:
+        return np.zeros((0, n))
+    nominal = jnp.asarray(problem.chi.nominal, next(iter(theta0.values())).dtype)
+    half = 0.5 * (problem.chi.upper - problem.chi.lower)
+    if problem.chi.size == 0:
+        return np.full((len(names), n), soft)
+    jac = jax.jacfwd(problem.constraint_traces, argnums=1)(theta0, nominal)  # (n_c, N, d)
+    spread = np.asarray(jnp.where(jnp.isfinite(jac), jnp.abs(jac), 0.0)) @ half
+    return soft + spread
+
