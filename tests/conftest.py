@@ -25,33 +25,62 @@ from hypothesis import HealthCheck, settings  # noqa: E402
 TESTS = Path(__file__).resolve().parent
 
 #: Test modules that run with JAX's standard (implicit) promotion. Their code paths go through
-#: the planner's optimiser and falsifier, the global search and the certifier's bound engines,
-#: which still broadcast (n, d) against (d,) and mix integer and float arrays implicitly. Each
-#: entry is debt: make those modules broadcast and cast explicitly, then delete the entry.
+#: the certifier, whose affine forms and bound engines still broadcast (n, d) against (d,) and
+#: mix integer and float arrays implicitly. Each entry is debt: make those modules broadcast
+#: and cast explicitly, then delete the entry.
 LOOSE_PROMOTION = (
-    "planning/",
     "certify/",
-    "bench/",
     "plots/",
-    "cli/test_plan.py",
     "cli/test_plan_mip.py",
     "cli/test_certify.py",
-    "cli/test_constraints_cli.py",
-    "cli/test_ci_reports.py",
-    "cli/test_outputs.py",
 )
+
+#: Single tests (module path :: function) that run with standard promotion inside otherwise
+#: strict modules: each certifies a plan, and the certifier's affine forms broadcast Phi
+#: (N, n, d) against the box radius (d,) (``certify/affine.py``, ``forms``). Debt, as above.
+LOOSE_TESTS = (
+    "planning/test_constraints.py::test_saturated_loops_are_certified_by_the_interval_engine_soundly",
+    "planning/test_constraints.py::test_limits_that_never_bind_keep_the_affine_engine",
+    "planning/test_mip_regions.py::test_certify_accepts_the_mip_plan",
+    "bench/test_trials.py::test_bench_certify_column_agrees_with_the_judge",
+    "cli/test_constraints_cli.py::test_falsify_verify_certify_and_simulate_a_plan_without_uncertainty",
+    "cli/test_constraints_cli.py::test_every_command_reports_a_failing_plan_with_exit_1",
+    "cli/test_constraints_cli.py::test_a_constraint_violation_alone_fails_the_plan",
+    "cli/test_constraints_cli.py::test_bench_runs_a_mission_without_uncertainty",
+    "cli/test_constraints_cli.py::test_junit_reports_one_case_per_hard_constraint",
+    "cli/test_ci_reports.py::test_certify_junit",
+)
+
+
+def _test_path(request: pytest.FixtureRequest) -> str:
+    """The test module's path relative to tests/."""
+    return Path(str(request.module.__file__)).resolve().relative_to(TESTS).as_posix()
+
+
+@contextlib.contextmanager
+def _standard_promotion(loose: bool) -> Iterator[None]:
+    with contextlib.ExitStack() as stack:
+        if loose:
+            stack.enter_context(jax.numpy_rank_promotion("allow"))
+            stack.enter_context(jax.numpy_dtype_promotion("standard"))
+        yield
 
 
 @pytest.fixture(autouse=True, scope="module")
 def _promotion(request: pytest.FixtureRequest) -> Iterator[None]:
     """Standard promotion for the modules in LOOSE_PROMOTION (module scope, so it also
     covers their module-scoped fixtures), the strict settings above for everything else."""
-    path = Path(str(request.module.__file__)).resolve().relative_to(TESTS).as_posix()
-    with contextlib.ExitStack() as stack:
-        if path.startswith(LOOSE_PROMOTION):
-            stack.enter_context(jax.numpy_rank_promotion("allow"))
-            stack.enter_context(jax.numpy_dtype_promotion("standard"))
+    with _standard_promotion(_test_path(request).startswith(LOOSE_PROMOTION)):
         yield
+
+
+@pytest.fixture(autouse=True)
+def _promotion_per_test(request: pytest.FixtureRequest) -> Iterator[None]:
+    """Standard promotion for the single tests in LOOSE_TESTS."""
+    name = f"{_test_path(request)}::{request.node.originalname}"
+    with _standard_promotion(name in LOOSE_TESTS):
+        yield
+
 
 _COMMON = dict(
     deadline=None,

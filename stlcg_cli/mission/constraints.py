@@ -80,9 +80,9 @@ def quadratic_terms(mission: Mission, states: jax.Array, inputs: jax.Array) -> j
     p = jnp.asarray([cost.terminal_weights.get(s, 0.0) for s in model.states], dtype)
     r = jnp.asarray([cost.state_targets.get(s, 0.0) for s in model.states], dtype)
     s = jnp.asarray([cost.input_weights.get(u, 0.0) for u in model.inputs], dtype)
-    err = states - r
-    state = dt * jnp.sum(q * err[:-1] ** 2)
-    control = dt * jnp.sum(s * inputs[:-1] ** 2)
+    err = states - r[None]  # (N + 1, n)
+    state = dt * jnp.sum(q[None] * err[:-1] ** 2)
+    control = dt * jnp.sum(s[None] * inputs[:-1] ** 2)
     terminal = jnp.sum(p * err[-1] ** 2)
     return jnp.stack([state, control, terminal])
 

@@ -139,8 +139,12 @@ class Falsifier:
         def nan_low(v: jax.Array) -> jax.Array:
             return jnp.where(jnp.isnan(v), -jnp.inf, v)
 
+        # the box as rows, to broadcast against batches of chi (S, d)
+        lower_row, width_row, wide_row = lower[None], width[None], (width > 0)[None]
+
         def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
-            z0 = jnp.where(width > 0, (starts - lower) / jnp.where(width > 0, width, 1.0), 0.0)
+            z0 = jnp.where(wide_row, (starts - lower_row) / jnp.where(wide_row, width_row, 1.0),
+                           0.0)
             state = optimizer.init(z0)
             v0 = exact(theta, starts)  # (S, 1 + n_c)
             # every objective's best over the iterates of each start
@@ -148,12 +152,13 @@ class Falsifier:
 
             def step(carry: _Carry, _: None) -> tuple[_Carry, None]:
                 z, opt_state, best_chi, best_v = carry
-                chi = lower + z * width
-                g = smooth_grad(theta, chi, goal_j) * width
+                chi = lower_row + z * width_row
+                g = smooth_grad(theta, chi, goal_j) * width_row
                 g = jnp.where(jnp.isfinite(g), g, 0.0)
-                updates, opt_state = optimizer.update(g, opt_state, z)
+                with jax.numpy_dtype_promotion("standard"):  # optax's Adam: see optimize.py
+                    updates, opt_state = optimizer.update(g, opt_state, z)
                 z = jnp.clip(optax.apply_updates(z, updates), 0.0, 1.0)
-                chi = lower + z * width
+                chi = lower_row + z * width_row
                 v = exact(theta, chi)
                 better = v < best_v  # a NaN iterate is never kept
                 best_chi = jnp.where(better[..., None], chi[:, None, :], best_chi)

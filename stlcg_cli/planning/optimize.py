@@ -106,7 +106,11 @@ def projected_adam(
             improved = value < best_loss
             best = jax.tree.map(lambda b, t: jnp.where(improved, t, b), best, theta)
             best_loss = jnp.where(improved, value, best_loss)
-            updates, opt_state = optimizer.update(grad, opt_state, theta)
+            # optax's Adam raises its decay rates (Python floats) to an int32 step count,
+            # which strict dtype promotion refuses; its update is traced with the standard
+            # rules (the program is the same either way)
+            with jax.numpy_dtype_promotion("standard"):
+                updates, opt_state = optimizer.update(grad, opt_state, theta)
             theta = optax.apply_updates(theta, updates)
             theta = jax.tree.map(jnp.clip, theta, lower, upper)
             return (theta, opt_state, best, best_loss), value
