@@ -25,12 +25,13 @@ from hypothesis import HealthCheck, settings  # noqa: E402
 TESTS = Path(__file__).resolve().parent
 
 #: Test modules that run with JAX's standard (implicit) promotion. Their code paths go through
-#: the planner's optimiser and falsifier, the global search and the certifier's bound engines,
-#: which still broadcast (n, d) against (d,) and mix integer and float arrays implicitly. Each
-#: entry is debt: make those modules broadcast and cast explicitly, then delete the entry.
+#: the planner's optimiser (optax's Adam raises a float to its int32 step count) and falsifier
+#: and the global search, which still broadcast (n, d) against (d,) and mix integer and float
+#: arrays implicitly. "plots/" and "cli/test_certify.py" are here only for that: their fixtures
+#: run ``plan``, and certify's upper bound runs the falsifier. Each entry is debt: make those
+#: modules broadcast and cast explicitly, then delete the entry.
 LOOSE_PROMOTION = (
     "planning/",
-    "certify/",
     "bench/",
     "plots/",
     "cli/test_plan.py",

@@ -44,7 +44,7 @@ class AffineLoop(NamedTuple):
     def forms(self, centre: jax.Array, radius: jax.Array) -> list[Affine]:
         """One Affine form per base column over the box centre +- radius (z in [-1, 1]^d)."""
         a = self.base0 + jnp.einsum("ncd,d->nc", self.Phi, centre - self.centre)
-        G = self.Phi * radius
+        G = self.Phi * radius[None, None, :]
         return [Affine(a[:, c], G[:, c, :], self.err[:, c]) for c in range(a.shape[1])]
 
 

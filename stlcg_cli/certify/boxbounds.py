@@ -15,12 +15,14 @@ one compiled program serves every plan of the mission.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TypeAlias
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.typing import ArrayLike
 
 from ..mission.model import Mission
 from ..mission.simulate import actuator_bounds
@@ -29,14 +31,23 @@ from ..stl import ast
 from ..stl.printer import format_formula
 from . import compiling
 from . import inclusion as iv
-from .affine import AffineFitter, structurally_affine
-from .exprbounds import ExpressionBounder, to_pair
+from .affine import AffineFitter, AffineLoop, structurally_affine
+from .exprbounds import ExpressionBounder, Form, to_pair
 from .inclusion import Pair
 from .intervals import collect_predicates, formula_bounds
 from .stepbounds import interval_rollout_fn
 
 AFFINE = "affine"
 INTERVAL = "interval"
+
+#: An engine's per-plan data: the fitted loop (AFFINE) or theta (INTERVAL).
+EngineData: TypeAlias = AffineLoop | Theta
+#: The interval engine's rollout: (theta, chi_lo, chi_hi) -> bounds on the base table.
+IntervalRollout: TypeAlias = Callable[[Theta, jax.Array, jax.Array], Pair]
+#: The compiled explanation of one engine: (data, centre, radius) -> ``_explain_box``'s triple.
+ExplainFn: TypeAlias = Callable[
+    [EngineData, jax.Array, jax.Array], tuple[jax.Array, jax.Array, jax.Array]
+]
 
 
 def margin_bounds(bounder: ExpressionBounder, pred: ast.Predicate) -> Pair:
@@ -84,7 +95,7 @@ class BoxBounder:
             unsaturated = replace(mission, design=replace(mission.design, actuator_limits={}))
         self._free_fitter = (AffineFitter(unsaturated) if unsaturated is not None
                              and structurally_affine(unsaturated) else None)
-        self._rollout = None
+        self._rollout: IntervalRollout | None = None
         source = mission.source
         self.spec_bounds = formula_bounds(
             mission.spec, self.predicates, mission.dt, text=mission.spec_text, source=source
@@ -93,9 +104,9 @@ class BoxBounder:
             name: formula_bounds(f, self.predicates, mission.dt, source=source)
             for name, f in mission.formulas.items()
         }
-        self._explain: dict[str, Any] = {}
+        self._explain: dict[str, ExplainFn] = {}
 
-    def prepare(self, theta: Theta, *, seed: int = 0) -> tuple[str, Any]:
+    def prepare(self, theta: Theta, *, seed: int = 0) -> tuple[str, EngineData]:
         """The engine for this plan and its data: (AFFINE, AffineLoop) or (INTERVAL, theta)."""
         if self._fitter is not None:
             loop = self._fitter(theta, seed=seed)
@@ -105,13 +116,20 @@ class BoxBounder:
             loop = self._free_fitter(theta, seed=seed)
             if loop is not None and self._never_saturates(loop):
                 return AFFINE, loop
-        if self._rollout is None:
-            self._rollout = interval_rollout_fn(self.mission)
+        self._interval_rollout()
         return INTERVAL, theta
 
-    def _never_saturates(self, loop: Any) -> bool:
+    def _interval_rollout(self) -> IntervalRollout:
+        """The interval engine's rollout, built on first use."""
+        if self._rollout is None:
+            self._rollout = interval_rollout_fn(self.mission)
+        return self._rollout
+
+    def _never_saturates(self, loop: AffineLoop) -> bool:
         """Whether the unsaturated loop's inputs lie inside the actuator limits at every step
         for every chi in the whole box (then the saturated loop is this affine one)."""
+        if self._limits is None:  # nothing to saturate
+            return True
         space = self.space
         centre = jnp.asarray(0.5 * (space.lower + space.upper))
         radius = jnp.asarray(0.5 * (space.upper - space.lower)) * (1.0 + 1e-12)
@@ -127,18 +145,21 @@ class BoxBounder:
     # ------------------------------------------------------------------ per box
 
     def expression_bounder(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
     ) -> ExpressionBounder:
         """Bounds on the base columns over the box, ready to bound any expression."""
-        if engine == AFFINE:
+        leaves: dict[str, Form]
+        if engine == AFFINE and isinstance(data, AffineLoop):
             leaves = dict(zip(self.base_names, data.forms(centre, radius)))
-        else:
-            lo, hi = self._rollout(data, centre - radius, centre + radius)
+        elif engine == INTERVAL and not isinstance(data, AffineLoop):
+            lo, hi = self._interval_rollout()(data, centre - radius, centre + radius)
             leaves = {name: (lo[:, c], hi[:, c]) for c, name in enumerate(self.base_names)}
+        else:
+            raise ValueError(f"the {engine} engine cannot take {type(data).__name__} as data")
         return ExpressionBounder(leaves, self.mission.signals, self.n)
 
     def constraint_lowers(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
     ) -> jax.Array:
         """(n_constraints,) sound lower bounds on each hard constraint's margin over the box:
         min over its window of min(expr_lo - lo, hi - expr_hi) (NaN read as -inf)."""
@@ -162,7 +183,12 @@ class BoxBounder:
         return jnp.stack(out)
 
     def target_lower(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array, target: jax.Array
+        self,
+        engine: str,
+        data: EngineData,
+        centre: jax.Array,
+        radius: jax.Array,
+        target: jax.Array | int,
     ) -> jax.Array:
         """A lower bound over the box of target 0 (the spec's robustness) or target j >= 1
         (constraint j - 1's margin); ``target`` may be traced."""
@@ -175,7 +201,7 @@ class BoxBounder:
         return values[target]
 
     def predicate_tables(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
     ) -> Pair:
         """(P_lo, P_hi), each (n_predicates, N): bounds on every predicate margin."""
         bounder = self.expression_bounder(engine, data, centre, radius)
@@ -189,13 +215,17 @@ class BoxBounder:
             return empty, empty
         return jnp.stack(rows_lo), jnp.stack(rows_hi)
 
-    def lower(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array) -> jax.Array:
+    def lower(
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
+    ) -> jax.Array:
         """A lower bound on the spec's robustness at t = 0 over the box (NaN read as -inf)."""
         P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
         value = self.spec_bounds(P_lo, P_hi)[0][0]
         return jnp.where(jnp.isnan(value), -jnp.inf, value)
 
-    def bounds(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array) -> Pair:
+    def bounds(
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
+    ) -> Pair:
         """(lower, upper) bounds on the spec's robustness at t = 0 over the box."""
         P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
         lo, hi = self.spec_bounds(P_lo, P_hi)
@@ -205,7 +235,7 @@ class BoxBounder:
         )
 
     def lower_and_split_scores(
-        self, engine: str, data: Any, centre: jax.Array, radius: jax.Array,
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array,
         target: jax.Array | int = 0,
     ) -> Pair:
         """The lower bound of the target (see ``target_lower``) and, per dimension,
@@ -224,7 +254,9 @@ class BoxBounder:
         score = jnp.where(jnp.isfinite(grad), jnp.abs(grad) * radius, 0.0)
         return value, score
 
-    def _explain_box(self, engine: str, data: Any, centre: jax.Array, radius: jax.Array):
+    def _explain_box(
+        self, engine: str, data: EngineData, centre: jax.Array, radius: jax.Array
+    ) -> tuple[jax.Array, jax.Array, jax.Array]:
         """d(lower bound)/d(predicate bound tables), and every named formula's lower bound."""
         P_lo, P_hi = self.predicate_tables(engine, data, centre, radius)
 
@@ -235,7 +267,9 @@ class BoxBounder:
         named = [fb(P_lo, P_hi)[0][0] for fb in self.named_bounds.values()]
         return g_lo, g_hi, jnp.stack(named) if named else jnp.zeros((0,), P_lo.dtype)
 
-    def limiting(self, engine: str, data: Any, lo: np.ndarray, hi: np.ndarray) -> Limiting:
+    def limiting(
+        self, engine: str, data: EngineData, lo: np.ndarray, hi: np.ndarray
+    ) -> Limiting:
         """Which predicate, at which step, sets the lower bound on this box."""
         if engine not in self._explain:
             self._explain[engine] = compiling.jit(
@@ -244,7 +278,7 @@ class BoxBounder:
         g_lo, g_hi, named = self._explain[engine](data, *box_centre_radius(lo, hi))
         g_lo, g_hi = np.abs(np.nan_to_num(np.asarray(g_lo))), np.abs(np.nan_to_num(g_hi))
         formulas = {name: float(v) for name, v in zip(self.named_bounds, np.asarray(named))}
-        worst = min(formulas, key=formulas.get) if formulas else None
+        worst = min(formulas, key=formulas.__getitem__) if formulas else None
         if not self.predicates or max(g_lo.max(), g_hi.max()) <= 0:
             return Limiting("", 0.0, 0, "lower", worst, formulas)
         side = "lower" if g_lo.max() >= g_hi.max() else "upper"
@@ -260,9 +294,9 @@ class BoxBounder:
         )
 
 
-def box_centre_radius(lo: jax.Array, hi: jax.Array) -> tuple[jax.Array, jax.Array]:
+def box_centre_radius(lo: ArrayLike, hi: ArrayLike) -> tuple[jax.Array, jax.Array]:
     """Centre and a radius that covers [lo, hi] despite rounding of the centre."""
-    lo, hi = jnp.asarray(lo), jnp.asarray(hi)
-    centre = 0.5 * (lo + hi)
-    radius = jnp.maximum(hi - centre, centre - lo) * (1.0 + 1e-12)
+    lo_, hi_ = jnp.asarray(lo), jnp.asarray(hi)
+    centre = 0.5 * (lo_ + hi_)
+    radius = jnp.maximum(hi_ - centre, centre - lo_) * (1.0 + 1e-12)
     return centre, radius

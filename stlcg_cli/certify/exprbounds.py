@@ -139,39 +139,39 @@ class ExpressionBounder:
 
     def binary(self, op: str, left: Form, right: Form) -> Form:
         n = self.n
-        lconst, rconst = isinstance(left, float), isinstance(right, float)
         if op in ("+", "-"):
             sign = 1.0 if op == "+" else -1.0
-            if isinstance(left, Affine) and (rconst or isinstance(right, Affine)):
+            if isinstance(left, Affine) and isinstance(right, (float, Affine)):
                 return _affine_sum(left, right, sign)
-            if lconst and isinstance(right, Affine):
+            if isinstance(left, float) and isinstance(right, Affine):
                 neg = right if sign > 0 else Affine(-right.a, -right.G, right.err)
                 return _affine_sum(neg, left, 1.0)
             fn = iv.add if op == "+" else iv.sub
             return fn(to_pair(left, n), to_pair(right, n))
         if op == "*":
-            if lconst and isinstance(right, Affine):
+            if isinstance(left, float) and isinstance(right, Affine):
                 return _affine_scale(right, left)
-            if rconst and isinstance(left, Affine):
+            if isinstance(right, float) and isinstance(left, Affine):
                 return _affine_scale(left, right)
             return iv.mul(to_pair(left, n), to_pair(right, n))
         if op == "/":
-            if rconst and isinstance(left, Affine) and right != 0.0:
+            if isinstance(right, float) and isinstance(left, Affine) and right != 0.0:
                 return _affine_scale(left, 1.0 / right)
             return iv.div(to_pair(left, n), to_pair(right, n))
         if op == "^":
-            if rconst and float(right).is_integer() and abs(right) <= 64:
+            if isinstance(right, float) and right.is_integer() and abs(right) <= 64:
                 return iv.integer_power(to_pair(left, n), int(right))
             return iv.power(to_pair(left, n), to_pair(right, n))
         raise TypeError(f"unknown operator {op!r}")
 
     def call(self, function: str, args: list[Form]) -> Form:
         n = self.n
-        if function == "norm" and any(isinstance(a, Affine) for a in args) and all(
-            isinstance(a, (Affine, float)) for a in args
+        affine = [a for a in args if isinstance(a, (Affine, float))]
+        if function == "norm" and len(affine) == len(args) and any(
+            isinstance(a, Affine) for a in affine
         ):
-            d = next(a for a in args if isinstance(a, Affine)).G.shape[-1]
-            return affine_norm([_as_affine(a, n, d) for a in args])
+            d = next(a for a in affine if isinstance(a, Affine)).G.shape[-1]
+            return affine_norm([_as_affine(a, n, d) for a in affine])
         pairs = [to_pair(a, n) for a in args]
         unary = {
             "abs": iv.absolute,
@@ -228,7 +228,8 @@ def _norm_upper(A: jax.Array, G: jax.Array) -> jax.Array:
         return jnp.max(jnp.sqrt(jnp.sum(Y * Y, axis=1)), axis=-1)
     colnorm = jnp.sqrt(jnp.sum(G * G, axis=1))  # (N, d)
     _, idx = jax.lax.top_k(colnorm, VERTEX_DIMS)  # (N, VERTEX_DIMS)
-    chosen = jnp.any(idx[..., None] == jnp.arange(d), axis=-2)  # (N, d)
+    dims = jnp.arange(d, dtype=idx.dtype)[None, None, :]
+    chosen = jnp.any(idx[..., None] == dims, axis=-2)  # (N, d)
     rest = jnp.sum(jnp.where(chosen, 0.0, colnorm), axis=-1)
     GS = jnp.take_along_axis(G, idx[:, None, :], axis=2)
     V = jnp.asarray(_vertices(VERTEX_DIMS), A.dtype)
@@ -242,7 +243,9 @@ def _box_minimiser(A: jax.Array, G: jax.Array) -> jax.Array:
     step = jnp.where(lipschitz > 0, 1.0 / jnp.where(lipschitz > 0, lipschitz, 1.0), 0.0)
     z0 = jnp.zeros(G.shape[::2], A.dtype)  # (N, d)
 
-    def body(_, carry):
+    def body(
+        _: jax.Array, carry: tuple[jax.Array, jax.Array, jax.Array]
+    ) -> tuple[jax.Array, jax.Array, jax.Array]:
         z, y, t = carry
         resid = A + jnp.einsum("nkd,nd->nk", G, y)
         grad = jnp.einsum("nkd,nk->nd", G, resid)

@@ -13,18 +13,20 @@ gives an inconclusive certificate, never a wrong one.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeAlias
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 from jax.extend import core
+from jax.typing import ArrayLike
 
 from ..errors import SpecError
 from ..mission.model import Mission
 from ..mission.simulate import actuator_bounds, per_step, reference_lookup
 from ..mission.spaces import Theta, design_space, exogenous_space
 from . import inclusion as iv
+from .inclusion import Pair
 
 
 class IV(NamedTuple):
@@ -34,22 +36,30 @@ class IV(NamedTuple):
     hi: jax.Array
 
 
-def _pair(x: Any) -> IV:
+#: A value inside the interpreter: exact (an array, or a literal's scalar) or an interval.
+Operand: TypeAlias = IV | ArrayLike
+#: An equation's parameters, as JAX stores them (each primitive has its own).
+Params: TypeAlias = dict[str, Any]
+#: An interpreter rule: (primitive, operands, parameters) -> the interval of the result.
+Rule: TypeAlias = Callable[[core.Primitive, Sequence[Operand], Params], IV]
+
+
+def _pair(x: Operand) -> IV:
     return x if isinstance(x, IV) else IV(jnp.asarray(x), jnp.asarray(x))
 
 
-def _lift(fn: Callable[..., tuple[jax.Array, jax.Array]]) -> Callable[..., IV]:
-    """An elementwise inclusion function as an interpreter rule."""
+def _lift(fn: Callable[..., Pair]) -> Callable[..., IV]:
+    """An elementwise inclusion function (one interval per operand) as an interpreter rule."""
 
-    def rule(*args: Any, **params: Any) -> IV:
+    def rule(*args: Operand, **params: object) -> IV:
         del params
-        pairs = [tuple(_pair(a)) for a in args]
+        pairs = [(p.lo, p.hi) for p in map(_pair, args)]
         return IV(*fn(*pairs))
 
     return rule
 
 
-def _structural(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _structural(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
     """Data movement (and other monotone non-decreasing maps): apply to each bound."""
     pairs = [_pair(a) for a in args]
     return IV(
@@ -58,14 +68,15 @@ def _structural(primitive: core.Primitive, args: Sequence[Any], params: dict) ->
     )
 
 
-def _monotone_padded(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _monotone_padded(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
     """A monotone non-decreasing map with rounding (sums): each bound, padded."""
     out = _structural(primitive, args, params)
-    scale = primitive.bind(iv.magnitude(tuple(_pair(args[0]))), **params)
+    first = _pair(args[0])
+    scale = primitive.bind(iv.magnitude((first.lo, first.hi)), **params)
     return IV(*iv.pad(out.lo, out.hi, scale))
 
 
-def _dot_general(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _dot_general(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
     """Midpoint-radius product: (ca +- ra)(cb +- rb) in ca cb +- (|ca| rb + ra |cb| + ra rb)."""
     a, b = (_pair(x) for x in args)
     ca, ra = 0.5 * (a.lo + a.hi), 0.5 * (a.hi - a.lo)
@@ -82,7 +93,7 @@ def _dot_general(primitive: core.Primitive, args: Sequence[Any], params: dict) -
     return IV(*iv.pad(centre - spread, centre + spread, scale + spread))
 
 
-def _select_n(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _select_n(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
     which, *cases = args
     if isinstance(which, IV):  # unknown branch: the union of all cases
         pairs = [_pair(c) for c in cases]
@@ -99,15 +110,16 @@ def _select_n(primitive: core.Primitive, args: Sequence[Any], params: dict) -> I
     )
 
 
-def _integer_pow(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _integer_pow(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
     del primitive
-    return IV(*iv.integer_power(tuple(_pair(args[0])), int(params["y"])))
+    base = _pair(args[0])
+    return IV(*iv.integer_power((base.lo, base.hi), int(params["y"])))
 
 
-def _max_min(fn: Callable) -> Callable[[core.Primitive, Sequence[Any], dict], IV]:
-    def rule(primitive: core.Primitive, args: Sequence[Any], params: dict) -> IV:
+def _max_min(fn: Callable[..., Pair]) -> Rule:
+    def rule(primitive: core.Primitive, args: Sequence[Operand], params: Params) -> IV:
         del primitive, params
-        pairs = [tuple(_pair(a)) for a in args]
+        pairs = [(p.lo, p.hi) for p in map(_pair, args)]
         return IV(*fn(*pairs))
 
     return rule
@@ -137,7 +149,7 @@ _STRUCTURAL = {
 
 _PADDED = {"reduce_sum", "cumsum"}
 
-_RULES: dict[str, Callable[[core.Primitive, Sequence[Any], dict], IV]] = {
+_RULES: dict[str, Rule] = {
     "dot_general": _dot_general,
     "select_n": _select_n,
     "integer_pow": _integer_pow,
@@ -146,18 +158,27 @@ _RULES: dict[str, Callable[[core.Primitive, Sequence[Any], dict], IV]] = {
 }
 
 #: Primitives whose index operands must be exact (their data operands may be intervals).
-_INDEX_OPERANDS = {"dynamic_slice": range(1, 64), "gather": (1,),
-                   "dynamic_update_slice": range(2, 64)}
+_INDEX_OPERANDS: dict[str, Sequence[int]] = {
+    "dynamic_slice": range(1, 64), "gather": (1,), "dynamic_update_slice": range(2, 64),
+}
 
 
-def _apply(eqn: core.JaxprEqn, args: list[Any]) -> list[Any]:
+def _inner_jaxpr(name: str, params: Params, keys: tuple[str, str]) -> core.ClosedJaxpr:
+    """The closed jaxpr a call-like primitive runs (the first of ``keys`` that holds one)."""
+    for key in keys:
+        inner = params.get(key)
+        if isinstance(inner, core.ClosedJaxpr):
+            return inner
+    raise SpecError(f"cannot bound primitive '{name}': it holds no closed jaxpr")
+
+
+def _apply(eqn: core.JaxprEqn, args: list[Operand]) -> list[Operand]:
     name = eqn.primitive.name
     params = dict(eqn.params)
     if name in ("jit", "pjit", "closed_call", "core_call", "remat", "checkpoint"):
-        inner = params.get("jaxpr") or params.get("call_jaxpr")
-        return interval_eval_jaxpr(inner, *args)
+        return interval_eval_jaxpr(_inner_jaxpr(name, params, ("jaxpr", "call_jaxpr")), *args)
     if name in ("custom_jvp_call", "custom_vjp_call", "custom_vjp_call_jaxpr"):
-        inner = params.get("call_jaxpr") or params.get("fun_jaxpr")
+        inner = _inner_jaxpr(name, params, ("call_jaxpr", "fun_jaxpr"))
         return interval_eval_jaxpr(inner, *args)
     if name in _ELEMENTWISE:
         return [_ELEMENTWISE[name](*args)]
@@ -178,13 +199,16 @@ def _apply(eqn: core.JaxprEqn, args: list[Any]) -> list[Any]:
     )
 
 
-def interval_eval_jaxpr(closed: core.ClosedJaxpr, *args: Any) -> list[Any]:
+def interval_eval_jaxpr(closed: core.ClosedJaxpr, *args: Operand) -> list[Operand]:
     """Evaluate a closed jaxpr on a mix of exact arrays and ``IV`` intervals."""
     jaxpr = closed.jaxpr
-    env: dict[Any, Any] = {}
+    env: dict[core.Var, Operand] = {}
 
-    def read(v: Any) -> Any:
-        return v.val if isinstance(v, core.Literal) else env[v]
+    def read(v: core.Var | core.Literal) -> Operand:
+        if isinstance(v, core.Literal):
+            value: Operand = v.val
+            return value
+        return env[v]
 
     for var, value in zip(jaxpr.constvars, closed.consts):
         env[var] = value
@@ -247,6 +271,7 @@ def interval_rollout_fn(
 
     def rollout(theta: Theta, lo: jax.Array, hi: jax.Array) -> tuple[jax.Array, jax.Array]:
         dtype = lo.dtype
+        refs: tuple[jax.Array, ...]
         if tracking:
             K = theta["K"]
             refs = (per_step(theta["u_ref"], lookup), per_step(theta["x_ref"], lookup))
@@ -280,12 +305,14 @@ def interval_rollout_fn(
             w_lo = w_lo.at[:, cols].set(lo[head:].reshape(steps, k))
             w_hi = w_hi.at[:, cols].set(hi[head:].reshape(steps, k))
 
-        def body(x: tuple[jax.Array, jax.Array], inputs):
+        def body(
+            x: Pair, inputs: tuple[tuple[jax.Array, ...], jax.Array, jax.Array]
+        ) -> tuple[Pair, tuple[jax.Array, jax.Array, jax.Array, jax.Array]]:
             ref, wl, wh = inputs
             state = IV(*x)
             u = control(state, ref)
-            (nxt,) = interval_eval_jaxpr(closed, state, u, IV(wl, wh), p)
-            nxt = _pair(nxt)
+            (out,) = interval_eval_jaxpr(closed, state, u, IV(wl, wh), p)
+            nxt = _pair(out)
             return (nxt.lo, nxt.hi), (state.lo, state.hi, u.lo, u.hi)
 
         now = tuple(r[:steps] for r in refs)
@@ -293,7 +320,7 @@ def interval_rollout_fn(
             body, (x_lo, x_hi), (now, w_lo, w_hi)
         )
         u_last = control(IV(xl, xh), tuple(r[steps] for r in refs))
-        t = (jnp.arange(steps + 1) * dt).astype(dtype)[:, None]
+        t = (jnp.arange(steps + 1, dtype=dtype) * dt)[:, None]
         base_lo = jnp.concatenate([
             jnp.concatenate([xs_lo, xl[None]]), jnp.concatenate([us_lo, u_last.lo[None]]), t
         ], axis=1)
