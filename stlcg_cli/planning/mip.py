@@ -154,7 +154,7 @@ def solve_mip(
                           feasibility_tolerance=feasibility_tolerance)
     theta = builder.theta(solution)
     claimed = math.nan
-    if solution.has_solution:
+    if solution.values is not None:  # there is a solution
         claimed = math.inf if rho is None else float(solution.values[rho])
         claimed = min(claimed, *(value_at(v, solution.values) for v in tops))
     resimulated = builder.resimulate(theta, np.atleast_2d(examples))
@@ -222,6 +222,9 @@ class _Builder:
             self.knot_vars[key] = ids
         self._rollout = rollout_fn(mission)
         self._jacobian = jax.jit(self._table_jacobian)
+        if self.model.linear is None:  # check_encodable refuses such a mission first
+            raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
+                            f"'{self.model.id}' has none")
         self._linear = jax.jit(self.model.linear, static_argnums=1)
 
     # -------------------------------------------------------------- bounds from the Jacobian
@@ -238,7 +241,7 @@ class _Builder:
             offset += size
         return theta
 
-    def _table_jacobian(self, flat: jax.Array, chi: jax.Array):
+    def _table_jacobian(self, flat: jax.Array, chi: jax.Array) -> tuple[jax.Array, jax.Array]:
         width = len(self.model.states) + len(self.model.inputs)
 
         def base(f: jax.Array) -> jax.Array:
@@ -263,10 +266,10 @@ class _Builder:
         """Add one copy of the dynamics for ``chi``; the encoded robustness of the spec."""
         mission, model, milp = self.mission, self.model, self.milp
         n, m, steps = len(model.states), len(model.inputs), mission.steps
-        x0, params, w = split_chi(mission, self.space, jnp.asarray(chi, jnp.float64))
+        x0_j, params, w_j = split_chi(mission, self.space, jnp.asarray(chi, jnp.float64))
         A, B, E = (np.asarray(a, float) for a in
                    self._linear(params, mission.dt))
-        x0, w = np.asarray(x0), np.asarray(w)
+        x0, w = np.asarray(x0_j), np.asarray(w_j)
         lo, hi = self._column_bounds(chi)
         x = np.empty((steps + 1, n), int)
         u = np.empty((steps + 1, m), int)
@@ -282,7 +285,7 @@ class _Builder:
         for k in range(steps + 1):
             wk = float(frac[k])
 
-            def ref(key: str, i: int, k=k, wk=wk) -> LinExpr:
+            def ref(key: str, i: int, k: int = k, wk: float = wk) -> LinExpr:
                 ids = self.knot_vars[key]
                 out = LinExpr.var(int(ids[i0[k], i]), 1.0 - wk)
                 if wk:
@@ -376,7 +379,7 @@ class _Builder:
         for key, init in self.design.init.items():
             if key == "K":
                 out["K"] = np.asarray(self.K, float)
-            elif solution.has_solution:
+            elif solution.values is not None:  # there is a solution
                 values = solution.values[self.knot_vars[key]]
                 out[key] = np.clip(values, self.design.lower[key], self.design.upper[key])
             else:

@@ -159,8 +159,9 @@ class StlEncoder:
             kept.append(v)
         if not kept:
             return -INF
-        if all(isinstance(v, float) for v in kept):
-            return float(max(kept))  # type: ignore[type-var]
+        constants = [v for v in kept if isinstance(v, float)]
+        if len(constants) == len(kept):
+            return float(max(constants))
         bounds = [value_bounds(v) for v in kept]
         best_lo = max(lo for lo, _ in bounds)
         # an operand that can never exceed another's lower bound is never the max
@@ -288,7 +289,8 @@ class StlEncoder:
         def step(i: int, x: Value) -> Value:
             return outer([phi[i], inner([psi[i], x])])
 
-        unbounded = hi is None or hi >= n - 1
+        last = n - 1 if hi is None else hi  # the window's far end (steps from t)
+        unbounded = last >= n - 1
         chain: list[Value] = [start] * n
         if unbounded:
             x = start
@@ -304,7 +306,7 @@ class StlEncoder:
                     value = chain[first]
                 else:
                     x = start
-                    for i in range(min(t + hi, n - 1), first - 1, -1):
+                    for i in range(min(t + last, n - 1), first - 1, -1):
                         x = step(i, x)
                     value = x
                 head = sorted({min(t + j, n - 1) for j in range(lo)})
@@ -317,7 +319,7 @@ class StlEncoder:
                     value = chain[latest]
                 else:
                     x = start
-                    for i in range(max(t - hi, 0), latest + 1):
+                    for i in range(max(t - last, 0), latest + 1):
                         x = step(i, x)
                     value = x
                 head = [t - j for j in range(lo) if t - j >= 0]
@@ -410,7 +412,7 @@ class StlEncoder:
                 return None
             vals = np.asarray(args, float)
             with np.errstate(all="ignore"):
-                fn = {
+                functions: dict[str, Callable[[np.ndarray], float]] = {
                     "abs": lambda v: abs(v[0]),
                     "sqrt": lambda v: np.sqrt(v[0]),
                     "exp": lambda v: np.exp(v[0]),
@@ -420,9 +422,9 @@ class StlEncoder:
                     "min": np.min,
                     "max": np.max,
                     "norm": lambda v: np.sqrt(np.sum(v * v)),
-                }[expr.function]
-                return float(fn(vals))
-        return None
+                }
+                return float(functions[expr.function](vals))
+        raise TypeError(f"not an expression node: {expr!r}")
 
     def refuse(self, node: ast.Predicate, why: str) -> NotEncodableError:
         span = node.span
