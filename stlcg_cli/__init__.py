@@ -70,7 +70,7 @@ _LAZY = {
     "CertifyBudget": "stlcg_cli.planning.verify",
     "certify_plan": "stlcg_cli.certify.search",
     "Certifier": "stlcg_cli.certify.search",
-    "CertifyResult": "stlcg_cli.certify.search",
+    "CertifyResult": "stlcg_cli.certify.results",
     "certify_document": "stlcg_cli.certify.report",
     "Mission": "stlcg_cli.mission.model",
     "Model": "stlcg_cli.dynamics.base",
@@ -79,8 +79,8 @@ _LAZY = {
 
 if TYPE_CHECKING:
     from .certify.report import certify_document as certify_document
+    from .certify.results import CertifyResult as CertifyResult
     from .certify.search import Certifier as Certifier
-    from .certify.search import CertifyResult as CertifyResult
     from .certify.search import certify_plan as certify_plan
     from .dynamics.base import Model as Model
     from .dynamics.registry import get_model as get_model

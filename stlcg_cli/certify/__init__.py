@@ -8,11 +8,11 @@ interval evaluation of the formula tree, and branch and bound.
 from .boxbounds import BoxBounder as BoxBounder
 from .boxbounds import Limiting as Limiting
 from .report import certify_document as certify_document
-from .search import CERTIFIED as CERTIFIED
-from .search import INCONCLUSIVE as INCONCLUSIVE
-from .search import VIOLATED as VIOLATED
+from .results import CERTIFIED as CERTIFIED
+from .results import INCONCLUSIVE as INCONCLUSIVE
+from .results import VIOLATED as VIOLATED
+from .results import CertifyResult as CertifyResult
 from .search import Certifier as Certifier
-from .search import CertifyResult as CertifyResult
 from .search import certify_plan as certify_plan
 
 __all__ = [

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..io import finite_or_none
-from .search import CertifyResult
+from .results import CertifyResult
 
 
 def certify_document(result: CertifyResult) -> dict[str, Any]:

@@ -14,6 +14,9 @@ Verdicts: ``certified`` when L > 0, ``violated`` when U < 0 (the chi attaining U
 counterexample), otherwise ``inconclusive``. The search stops as soon as the verdict is known,
 or, with a positive ``tolerance``, once U - L <= tolerance (it goes on tightening after the
 verdict); the box budget and the time limit stop it in any case.
+
+The result types are in ``results`` (the verdicts and ``CertifyResult`` are re-exported here),
+the programs compiled once per mission in ``programs``.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import itertools
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import jax
@@ -34,79 +37,20 @@ from ..errors import SpecError
 from ..limits import check_count
 from ..mission.model import Mission
 from ..mission.spaces import Theta
-from ..planning.falsify import Falsifier, FalsifyResult, FalsifySettings
-from ..planning.problem import corners, make_problem, sample_uniform
-from ..verdicts import Verdict
-from . import compiling
-from .boxbounds import BoxBounder, Limiting, box_centre_radius
-
-CERTIFIED = Verdict.CERTIFIED
-VIOLATED = Verdict.VIOLATED
-INCONCLUSIVE = Verdict.INCONCLUSIVE
+from ..planning.falsify import FalsifyResult
+from ..planning.problem import corners, sample_uniform
+from .programs import mission_program
+from .results import CERTIFIED as CERTIFIED
+from .results import INCONCLUSIVE as INCONCLUSIVE
+from .results import VIOLATED as VIOLATED
+from .results import CertifyResult as CertifyResult
+from .results import ConstraintBound, bounds_verdict, combine_verdicts
 
 #: A box of chi: its lower and upper corners.
 Box = tuple[np.ndarray, np.ndarray]
-#: The batched bounding program: (data, theta, lo, hi, target) -> (lower, scores, rho_c).
-BatchedFn = Callable[..., tuple[jax.Array, jax.Array, jax.Array]]
 
 #: Children bounded per vmapped call (half as many boxes are split per round).
 BATCH = 64
-
-
-@dataclass(frozen=True)
-class ConstraintBound:
-    """The certificate of one hard constraint: bounds on the minimum of its margin over the
-    whole chi box. ``certified`` when lower >= 0 (the constraint holds for every chi),
-    ``violated`` when upper < 0 (it fails at ``upper_chi``)."""
-
-    name: str
-    verdict: Verdict
-    lower: float
-    upper: float
-    upper_chi: np.ndarray
-    boxes: int
-    seconds: float
-    stop: str
-
-
-@dataclass(frozen=True)
-class CertifyResult:
-    """The outcome of ``certify_plan``.
-
-    ``lower`` is a sound lower bound on min over the chi box of the exact robustness,
-    ``upper`` the lowest exact robustness found (attained at ``upper_chi``). ``verdict`` is
-    the plan's: certified only if the spec and every hard constraint are; violated if either
-    is; ``spec_verdict`` is the spec's alone and ``constraints`` each constraint's.
-    """
-
-    verdict: Verdict  # certified | violated | inconclusive
-    lower: float
-    upper: float
-    boxes: int  # boxes bounded (the root included)
-    seconds: float
-    stop: str  # certified | violated | tolerance | max-boxes | time-limit | exhausted
-    method: str  # affine | interval
-    worst_lo: np.ndarray  # the box holding the worst lower bound
-    worst_hi: np.ndarray
-    upper_chi: np.ndarray
-    limiting: Limiting
-    names: tuple[str, ...]  # chi component names
-    spec_verdict: Verdict | None = None  # None: not recorded (then ``verdict`` is the spec's)
-    constraints: tuple[ConstraintBound, ...] = ()
-
-    @property
-    def gap(self) -> float:
-        return self.upper - self.lower
-
-    @property
-    def counterexample(self) -> np.ndarray | None:
-        """A chi that breaks the plan, when the verdict is ``violated``: the spec's, else the
-        chi of a violated constraint."""
-        if self.verdict != VIOLATED:
-            return None
-        if self.spec_verdict in (None, VIOLATED):
-            return self.upper_chi
-        return next(c.upper_chi for c in self.constraints if c.verdict == VIOLATED)
 
 
 def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
@@ -118,24 +62,6 @@ def check_budget(max_boxes: int, tolerance: float, time_limit: float) -> None:
         raise SpecError(f"--tolerance must be a non-negative number, got {tolerance}")
     if not (time_limit > 0 and math.isfinite(time_limit)):
         raise SpecError(f"--time-limit must be a positive number of seconds, got {time_limit}")
-
-
-def _verdict(lower: float, upper: float, strict: bool = True) -> Verdict | None:
-    """The spec (strict) holds when its robustness is > 0; a constraint when its margin >= 0."""
-    if lower > 0 or (not strict and lower >= 0):
-        return CERTIFIED
-    if upper < 0:
-        return VIOLATED
-    return None
-
-
-def combine_verdicts(verdicts: list[Verdict]) -> Verdict:
-    """certified if all are, violated if any is, else inconclusive."""
-    if any(v == VIOLATED for v in verdicts):
-        return VIOLATED
-    if all(v == CERTIFIED for v in verdicts):
-        return CERTIFIED
-    return INCONCLUSIVE
 
 
 def _split(lo: np.ndarray, hi: np.ndarray, dim: int) -> tuple[Box, Box]:
@@ -157,60 +83,6 @@ def _choose(score: np.ndarray, lo: np.ndarray, hi: np.ndarray, width: np.ndarray
     return int(np.argmax(side))
 
 
-class _Program:
-    """Everything compiled for one mission (not one plan): the bounds per engine, the exact
-    robustness and the falsifier, all taking theta (or the affine fit) as an argument."""
-
-    def __init__(self, mission: Mission, smoothing: float) -> None:
-        self.bounder = BoxBounder(mission)
-        self.problem = make_problem(mission, smoothing)
-        self.exact = compiling.jit(jax.vmap(self.problem.values_exact, in_axes=(None, 0)))
-        self._batched: dict[str, BatchedFn] = {}
-        self._falsifier: Falsifier | None = None
-
-    def batched(self, engine: str) -> BatchedFn:
-        """(data, theta, lo (B, d), hi (B, d), target) -> lower bounds, split scores and the
-        exact value at the centres of target 0 (the spec) or j >= 1 (constraint j - 1)."""
-        if engine not in self._batched:
-            bounder, problem = self.bounder, self.problem
-
-            def one(
-                data: Any, theta: Theta, lo: jax.Array, hi: jax.Array, target: jax.Array
-            ) -> tuple[jax.Array, jax.Array, jax.Array]:
-                centre, radius = box_centre_radius(lo, hi)
-                value, score = bounder.lower_and_split_scores(engine, data, centre, radius,
-                                                              target)
-                rho_c = problem.values_exact(theta, centre)[target]
-                return value, score, jnp.where(jnp.isnan(rho_c), -jnp.inf, rho_c)
-
-            self._batched[engine] = compiling.jit(jax.vmap(one, in_axes=(None, None, 0, 0, None)))
-        return self._batched[engine]
-
-    def falsifier(self) -> Falsifier:
-        if self._falsifier is None:
-            self._falsifier = Falsifier(self.problem, FalsifySettings())
-        return self._falsifier
-
-
-#: Compiled programs of recently certified missions, keyed by their text (plans of one mission,
-#: e.g. a benchmark's seeds, share one compilation).
-_PROGRAMS: dict[tuple[object, float], tuple[Mission, _Program]] = {}
-_KEEP = 4
-
-
-def _program(mission: Mission, smoothing: float) -> _Program:
-    key = (mission.text, float(smoothing)) if mission.text else (
-        id(mission), float(smoothing))
-    hit = _PROGRAMS.get(key)
-    if hit is not None:
-        return hit[1]
-    program = _Program(mission, smoothing)
-    if len(_PROGRAMS) >= _KEEP:
-        _PROGRAMS.pop(next(iter(_PROGRAMS)))
-    _PROGRAMS[key] = (mission, program)
-    return program
-
-
 class Certifier:
     """The certifier of one plan: its engine (affine or interval) and data, ready to run.
 
@@ -226,7 +98,7 @@ class Certifier:
         self.mission = mission
         self.theta = {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
         self.seed = seed
-        self.program = _program(mission, smoothing)
+        self.program = mission_program(mission, smoothing)
         self.bounder = self.program.bounder
         self.problem = self.program.problem
         self.engine, self.data = self.bounder.prepare(self.theta, seed=seed)
@@ -324,7 +196,7 @@ class Certifier:
         push(*root, float(value[0]), score[0])
         while True:
             lower = global_lower()
-            stop: str | None = _verdict(lower, upper, strict)
+            stop: str | None = bounds_verdict(lower, upper, strict)
             if stop is not None and tolerance <= 0:
                 break
             if upper - lower <= tolerance:
@@ -367,7 +239,7 @@ class Certifier:
             worst_lo, worst_hi = heap[0][2], heap[0][3]
         elif pruned_box is not None:
             worst_lo, worst_hi = pruned_box
-        verdict = _verdict(lower, upper, strict) or INCONCLUSIVE
+        verdict = bounds_verdict(lower, upper, strict) or INCONCLUSIVE
         return CertifyResult(
             verdict=verdict,
             lower=float(lower),

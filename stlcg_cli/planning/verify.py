@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from ..certify.report import certify_document
-from ..certify.search import CertifyResult, certify_plan, check_budget
+from ..certify.results import CertifyResult
+from ..certify.search import certify_plan, check_budget
 from ..errors import SpecError
 from ..limits import check_batch, check_count
 from ..mission.simulate import table_names
