@@ -28,7 +28,9 @@ from ..mission.simulate import reference_lookup, rollout_fn
 from ..mission.spaces import Theta, design_space, exogenous_space, split_chi
 from ..stl import ast
 from .milp import LinExpr, Milp, MilpSolution
-from .mip_encode import Bounded, NotEncodableError, StlEncoder, Value, value_at
+from .mip_encode import StlEncoder
+from .mip_predicates import NotEncodableError
+from .mip_values import Bounded, Value, value_at
 
 
 @dataclass(frozen=True)
