@@ -28,6 +28,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import jit_once
 from ..errors import SpecError
 from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
@@ -39,6 +40,7 @@ from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .mip import MipReport
 from .optimize import OBJECTIVES, make_theta_optimizer
 from .problem import CONSTRAINT_WEIGHT, Problem, make_problem, sample_uniform
+from .programs import kept
 from .search import SearchReport, SearchSettings, Start, search_start
 from .search import validate as validate_search
 
@@ -236,8 +238,7 @@ def plan(
     start = time.perf_counter()
     check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
-    problem = make_problem(mission, settings.smoothing,
-                           constraint_weight=settings.constraint_weight)
+    problem = problem_for(mission, settings)
     space = problem.chi
     dtype = jnp.float64 if jax.config.jax_enable_x64 else jnp.float32
     theta = initial_theta(mission, dtype)
@@ -263,20 +264,20 @@ def plan(
     count = len(first)
     counterexample = np.zeros(capacity, bool)
 
-    optimizer = make_theta_optimizer(
-        problem,
-        iterations=settings.inner_iterations,
-        learning_rate=settings.learning_rate,
-        objective=settings.objective,
-        temperature=settings.temperature,
-    )
-    falsifier = Falsifier(problem, settings.falsify_settings())
-
     compile_start = time.perf_counter()
     mask0 = jnp.asarray(np.arange(capacity) < count)
     examples0 = jnp.asarray(buffer, dtype)
-    optimizer = optimizer.lower(theta, examples0, mask0).compile()
-    falsifier.warm_up(theta)
+    # Compiled once per process for a mission and these settings (see ``programs``).
+    optimizer = kept(problem, ("optimizer", settings.inner_iterations, settings.learning_rate,
+                               settings.objective, settings.temperature, capacity, str(dtype)),
+                     lambda: make_theta_optimizer(
+                         problem,
+                         iterations=settings.inner_iterations,
+                         learning_rate=settings.learning_rate,
+                         objective=settings.objective,
+                         temperature=settings.temperature,
+                     ).lower(theta, examples0, mask0).compile())
+    falsifier = falsifier_for(problem, settings.falsify_settings(), theta)
     compile_seconds = time.perf_counter() - compile_start
     # The global search picks the starting design (by default only if the initial design's
     # local optimum, which round 1 would compute anyway, violates one of the first examples).
@@ -288,7 +289,7 @@ def plan(
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
     second_chance = max(2, rounds // 2) if not single and rounds >= 3 else rounds + 1
-    stuck_score: float | None = None  # the previous round's min(rho, worst margin)
+    stuck: tuple[float, float] | None = None  # the previous round's (score, objective)
     history: list[Round] = []
     previous: np.ndarray | None = None
     notes: list[str] = []
@@ -335,8 +336,8 @@ def plan(
             counterexample[count] = True
             count += 1
         score = min(worst.rho, worst.worst_margin)
-        stalled = stuck_score is not None and score - stuck_score <= 1e-3
-        stuck_score = score
+        stalled = has_stalled(stuck, (score, objective))
+        stuck = (score, objective)
         if (second_chance <= r < rounds and stalled and settings.search == "auto"
                 and len(begin.report.scores) == 1):
             # Half the rounds gone, still not robust and no longer improving, with the search
@@ -344,20 +345,19 @@ def plan(
             # thin for the box. Search now, on every example so far (counterexamples
             # included), and go on from the best start. A loop that is still improving (the
             # paper's missions converge over up to 10 rounds) is left alone.
-            again_begin = time.perf_counter()
             retry = search_start(
                 problem, replace(settings, search="always").search_settings(), theta,
                 jnp.asarray(buffer, dtype), jnp.asarray(np.arange(capacity) < count),
                 optimizer, seed)
-            search_seconds += time.perf_counter() - again_begin
             if retry.report.best.rho > -math.inf:
                 theta = retry.theta
             begin = Start(begin.theta, begin.result, replace(
                 retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
             notes.append(f"round {r}: not robust yet; the global search ran "
                          f"({begin.report.best.kind} start won)")
+    # The first search ran before the loop; a second chance ran inside it.
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
-    theta_finite = all(bool(jnp.all(jnp.isfinite(v))) for v in theta.values())
+    theta_finite = all(bool(np.all(np.isfinite(np.asarray(v)))) for v in theta.values())
     if not theta_finite or math.isnan(worst.rho) or np.isnan(worst.constraint_margins).any():
         status = PlanStatus.FAILED
         notes.append("the plan has non-finite values")
@@ -386,6 +386,40 @@ def plan(
     )
 
 
+def problem_for(mission: Mission, settings: PlannerSettings) -> Problem:
+    """The mission's problem at the settings' smoothing and constraint weight (kept for the
+    process, with the programs compiled from it)."""
+    return kept(mission, ("problem", settings.smoothing, settings.constraint_weight),
+                lambda: make_problem(mission, settings.smoothing,
+                                     constraint_weight=settings.constraint_weight))
+
+
+def falsifier_for(problem: Problem, settings: FalsifySettings, theta: Theta) -> Falsifier:
+    """The compiled adversary for ``problem`` and ``settings`` (kept for the process: the
+    planner's rounds and a judge with the same settings share it)."""
+    def build() -> Falsifier:
+        falsifier = Falsifier(problem, settings)
+        falsifier.warm_up(theta)
+        return falsifier
+
+    dtype = str(next(iter(theta.values())).dtype)
+    return kept(problem, ("falsifier", settings, dtype), build)
+
+
+def has_stalled(before: tuple[float, float] | None, now: tuple[float, float]) -> bool:
+    """Whether a cg round made no progress: its worst-case score min(rho, worst margin) rose
+    by at most 1e-3 AND its objective over the examples fell by at most 1 %.
+
+    Both, because the worst case alone can sit still while the plan improves: mission 2's
+    sits at -2.0 for five rounds while its objective falls from 1.7 to 0.28, and it converges
+    at round 6 without a search (with one, at round 5, it took 66 s instead of 20 s).
+    """
+    if before is None:
+        return False
+    (score0, objective0), (score, objective) = before, now
+    return score - score0 <= 1e-3 and objective0 - objective <= 0.01 * abs(objective0)
+
+
 def constraint_notes(worst: FalsifyResult, dt: float) -> list[str]:
     """One note per hard constraint the adversary found violated."""
     return [
@@ -403,8 +437,11 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     ``total`` (J without the robustness term)."""
     dtype = next(iter(theta.values())).dtype
     nominal = jnp.asarray(problem.chi.nominal, dtype)
-    effort_value = float(problem.effort(theta, nominal))
-    state, control, terminal = (float(v) for v in problem.quadratic(theta, nominal))
+    # one small program, not an eager rollout (dozens of one-op compiles)
+    report = kept(problem, ("cost-terms",), lambda: jit_once(lambda th, chi: jnp.concatenate(
+        [problem.effort(th, chi)[None], problem.quadratic(th, chi)])))
+    terms = report(theta, nominal)
+    effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value
     return {
         "effort": effort_value,
