@@ -349,12 +349,24 @@ def plan(
                 problem, replace(settings, search="always").search_settings(), theta,
                 jnp.asarray(buffer, dtype), jnp.asarray(np.arange(capacity) < count),
                 optimizer, seed)
-            if retry.report.best.rho > -math.inf:
-                theta = retry.theta
             begin = Start(begin.theta, begin.result, replace(
                 retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
+            # The winner scores best on the examples; it replaces the current design only
+            # if the adversary agrees (on the paper's missions the search's winner, a fresh
+            # start, held the examples at 0.07 but failed the box by more than the design
+            # it would replace: 3 of 4 second chances turned a near miss into a failure).
+            verdict = "kept the current design"
+            if retry.report.best.rho > -math.inf:
+                rival = falsifier(retry.theta, rng, learn[None])
+                rival_score = min(rival.rho, rival.worst_margin)
+                if rival_score > score:
+                    theta = retry.theta
+                    verdict = f"adopted: worst case {rival_score:.4g} against {score:.4g}"
+                else:
+                    verdict = (f"kept the current design: the winner's worst case "
+                               f"{rival_score:.4g} is no better than {score:.4g}")
             notes.append(f"round {r}: not robust yet; the global search ran "
-                         f"({begin.report.best.kind} start won)")
+                         f"({begin.report.best.kind} start won; {verdict})")
     # The first search ran before the loop; a second chance ran inside it.
     optimise_seconds = time.perf_counter() - optimise_start + search_seconds
     theta_finite = all(bool(np.all(np.isfinite(np.asarray(v)))) for v in theta.values())

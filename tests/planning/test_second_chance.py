@@ -46,13 +46,26 @@ def mission():
 
 
 def test_a_stalled_loop_gets_the_search_once(mission, monkeypatch):
-    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.3, -0.3])
+    # rounds 1-4, the adversary on the search's winner (-0.2: better, adopted), rounds 5-6
+    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.2, -0.3, -0.3])
     result = plan(mission, settings_for(mission, FAST), 0)
     # the gate passed (the nominal local optimum holds), then the search once, at round 4:
     # the first round without improvement
     assert calls == ["auto", "always"]
     assert result.search is not None and "after round 4" in result.search.reason
-    assert any("round 4: not robust yet; the global search ran" in n for n in result.notes)
+    note = next(n for n in result.notes if "round 4: not robust yet; the global search ran" in n)
+    assert "adopted: worst case -0.2 against -0.3" in note
+    assert len(result.history) == 6
+
+
+def test_the_search_winner_must_beat_the_current_design_under_the_adversary(
+        mission, monkeypatch):
+    # the winner's worst case (-0.45) is worse than the current design's (-0.3): kept
+    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.45, -0.3, -0.3])
+    result = plan(mission, settings_for(mission, FAST), 0)
+    assert calls == ["auto", "always"]
+    note = next(n for n in result.notes if "global search ran" in n)
+    assert "kept the current design: the winner's worst case -0.45 is no better than -0.3" in note
     assert len(result.history) == 6
 
 
