@@ -8,43 +8,15 @@ promotion), so shape and precision bugs fail loudly instead of computing somethi
 
 from __future__ import annotations
 
-import contextlib
 import os
-from collections.abc import Iterator
-from pathlib import Path
 
 import jax
-import pytest
 
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_rank_promotion", "raise")
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 
 from hypothesis import HealthCheck, settings  # noqa: E402
-
-TESTS = Path(__file__).resolve().parent
-
-#: Test modules that run with JAX's standard (implicit) promotion. "plots/",
-#: "cli/test_plan_mip.py" and "cli/test_certify.py" were listed because their fixtures ran
-#: the planner and the falsifier, which broadcast implicitly. Each entry is debt: make the
-#: code under it broadcast and cast explicitly, then delete the entry.
-LOOSE_PROMOTION = (
-    "plots/",
-    "cli/test_plan_mip.py",
-    "cli/test_certify.py",
-)
-
-
-@pytest.fixture(autouse=True, scope="module")
-def _promotion(request: pytest.FixtureRequest) -> Iterator[None]:
-    """Standard promotion for the modules in LOOSE_PROMOTION (module scope, so it also
-    covers their module-scoped fixtures), the strict settings above for everything else."""
-    path = Path(str(request.module.__file__)).resolve().relative_to(TESTS).as_posix()
-    with contextlib.ExitStack() as stack:
-        if path.startswith(LOOSE_PROMOTION):
-            stack.enter_context(jax.numpy_rank_promotion("allow"))
-            stack.enter_context(jax.numpy_dtype_promotion("standard"))
-        yield
 
 _COMMON = dict(
     deadline=None,
