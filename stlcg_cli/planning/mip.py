@@ -314,17 +314,70 @@ class _Builder:
                     milp.at_most(LinExpr.var(int(u[k, i])) - LinExpr.var(e))
                     milp.at_most(-LinExpr.var(int(u[k, i])) - LinExpr.var(e))
                     self.effort_vars.append(e)
+        self._tighten(self._encoder(x, u), x, u, A, B, E @ w.T)
+        encoder = self._encoder(x, u)  # its cells carry the tightened bounds
+        self._constrain(encoder)
+        return encoder.encode(mission.spec, steps=(0,))[0]
+
+    def _encoder(self, x: np.ndarray, u: np.ndarray) -> StlEncoder:
+        """An encoder over the trace whose state and input variables are ``x`` and ``u``
+        (steps + 1 rows each), with the variables' current bounds."""
+        mission, model = self.mission, self.model
+        steps = mission.steps
         columns: dict[str, list[Bounded | float]] = {}
         for i, name in enumerate(model.states):
             columns[name] = [self._cell(int(x[k, i])) for k in range(steps + 1)]
         for i, name in enumerate(model.inputs):
             columns[name] = [self._cell(int(u[k, i])) for k in range(steps + 1)]
         columns["t"] = [k * mission.dt for k in range(steps + 1)]
-        encoder = StlEncoder(milp, columns, mission.signals, steps + 1, mission.dt,
-                             facets=self.facets, text=mission.spec_text, source=mission.source,
-                             surrogates=self.surrogates)
-        self._constrain(encoder)
-        return encoder.encode(mission.spec)[0]
+        return StlEncoder(self.milp, columns, mission.signals, steps + 1, mission.dt,
+                          facets=self.facets, text=mission.spec_text, source=mission.source,
+                          surrogates=self.surrogates)
+
+    def _tighten(self, encoder: StlEncoder, x: np.ndarray, u: np.ndarray, A: np.ndarray,
+                 B: np.ndarray, drift: np.ndarray) -> None:
+        """Shrink the state and input variables' boxes to what the hard constraints allow,
+        then carry the shrunk boxes forward through the dynamics (interval arithmetic).
+
+        The boxes from the design box alone grow with the horizon (a double integrator's
+        position by the sum of the steps squared), and every big-M of the spec's encoding is
+        computed from them: a hard constraint on one variable (an arena, a speed limit) bounds
+        it far tighter. Only constraints whose margin is affine in a single variable at a step
+        are used (a box on that variable); the rows that enforce them stay."""
+        milp = self.milp
+        for c in self.mission.constraints.values():
+            for rel, bound in ((">=", c.lo), ("<=", c.hi)):
+                if bound is None:
+                    continue
+                node = ast.Predicate(c.expr, rel, ast.Number(float(bound)))
+                for k in range(c.first, c.last + 1):
+                    try:
+                        affine, atoms = encoder.linearize(node.left, 1.0, k, node)
+                    except NotEncodableError:
+                        break  # refused with its location when the rows are built
+                    coefs = [(j, a) for j, a in affine.coefs.items() if a != 0.0]
+                    if atoms or len(coefs) != 1:
+                        continue
+                    (j, a), value = coefs[0], (float(bound) - affine.const) / coefs[0][1]
+                    # a x_j + const >= bound (or <=): x_j on one side of value
+                    if (rel == ">=") == (a > 0):
+                        milp.lower[j] = min(max(milp.lower[j], value), milp.upper[j])
+                    else:
+                        milp.upper[j] = max(min(milp.upper[j], value), milp.lower[j])
+        lo, hi = np.asarray(milp.lower), np.asarray(milp.upper)
+        M = np.hstack([A, B])
+        for k in range(x.shape[0] - 1):
+            ids = np.concatenate([x[k], u[k]])
+            centre = 0.5 * (lo[ids] + hi[ids])
+            radius = 0.5 * (hi[ids] - lo[ids])
+            mid = M @ centre + drift[:, k]
+            spread = np.abs(M) @ radius
+            pad = 1e-9 * (1.0 + np.abs(mid) + spread)
+            nxt = x[k + 1]
+            lo[nxt] = np.maximum(lo[nxt], mid - spread - pad)
+            hi[nxt] = np.maximum(np.minimum(hi[nxt], mid + spread + pad), lo[nxt])
+        milp.lower[:] = lo.tolist()
+        milp.upper[:] = hi.tolist()
 
     def _constrain(self, encoder: StlEncoder) -> None:
         """Rows that keep every hard constraint's margin >= 0 at every step of its window."""

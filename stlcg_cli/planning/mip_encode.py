@@ -23,7 +23,7 @@ circumscribing the ball). Each level errs by at most a factor cos(pi / facets).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +50,10 @@ Value = float | tuple[Bounded, ...]
 
 #: Min-sets longer than this become one variable (keeps rows linear in the formula size).
 _FLAT_LIMIT = 8
+
+#: The entry of an encoded trace at a step nobody asked for (``StlEncoder.encode``'s
+#: ``steps``): no variable or row was made for it, and combining it is an internal error.
+UNUSED: float = float("nan")
 
 
 def value_bounds(v: Value) -> tuple[float, float]:
@@ -99,7 +103,9 @@ class StlEncoder:
         self.surrogates = bool(surrogates)
         self.text = text
         self.source = source
-        self._memo: dict[tuple[ast.Formula, int], list[Value]] = {}
+        self._memo: dict[tuple[ast.Formula, int, frozenset[int] | None], list[Value]] = {}
+        #: while a demand-driven encode runs: the steps wanted of each (sub-formula, sign)
+        self._demand: dict[tuple[ast.Formula, int], set[int]] | None = None
         self._atoms: dict[tuple[object, ...], Bounded] = {}
 
     # ------------------------------------------------------------------ bounds
@@ -122,10 +128,29 @@ class StlEncoder:
         return Bounded(expr, lo, hi)
 
     # ------------------------------------------------------------------ min / max
+    def _pair_mean(self, items: Sequence[Bounded], *, upper: bool) -> Bounded | None:
+        """The mean of the two items whose mean has the lowest upper bound (``upper``) or
+        the highest lower bound, if that bound is tighter than every item's own: min(a, b)
+        <= (a + b) / 2 <= max(a, b). Opposite faces of a box cancel in the sum, so the min of
+        a box's face margins is bounded by half its width, not by the arena."""
+        if not 2 <= len(items) <= _FLAT_LIMIT:
+            return None
+        best = min(b.hi for b in items) if upper else max(b.lo for b in items)
+        out = None
+        for i in range(len(items)):
+            for j in range(i + 1, len(items)):
+                mean = self.bounded((items[i].expr + items[j].expr) * 0.5)
+                bound = mean.hi if upper else mean.lo
+                tol = 1e-9 * (1.0 + abs(best))
+                if (bound < best - tol) if upper else (bound > best + tol):
+                    best, out = bound, mean
+        return out
+
     def vmin(self, values: Sequence[Value]) -> Value:
         """The min of encoded values: no binaries."""
         items: list[Bounded] = []
         for v in values:
+            _check_used(v)
             if isinstance(v, float):
                 if v == -INF:
                     return -INF
@@ -139,6 +164,9 @@ class StlEncoder:
         if all(b.expr.is_constant for b in items):
             return float(min(b.expr.const for b in items))
         items = _dedupe(items)
+        pair = self._pair_mean(items, upper=True)
+        if pair is not None:  # min(a, b) <= (a + b) / 2: a tighter hi, and still exact
+            items.append(pair)
         if len(items) <= _FLAT_LIMIT:
             return tuple(items)
         lo, hi = min(b.lo for b in items), min(b.hi for b in items)
@@ -151,6 +179,7 @@ class StlEncoder:
         """The max of encoded values: binaries and big-M rows (see the module docstring)."""
         kept: list[Value] = []
         for v in values:
+            _check_used(v)
             if isinstance(v, float):
                 if v == INF:
                     return INF
@@ -188,83 +217,152 @@ class StlEncoder:
         return (Bounded(yexpr, lo, hi),)
 
     # ------------------------------------------------------------------ formulas
-    def encode(self, node: ast.Formula, sign: int = 1) -> list[Value]:
-        """Encoded robustness of ``node`` (sign = 1) or of its negation (sign = -1), per step."""
-        key = (node, sign)
+    def encode(
+        self, node: ast.Formula, sign: int = 1, steps: Iterable[int] | None = None
+    ) -> list[Value]:
+        """Encoded robustness of ``node`` (sign = 1) or of its negation (sign = -1), per step.
+
+        ``steps``: the steps whose values are wanted (default: all). Only what those need is
+        encoded (a spec is judged at t = 0: ``F phi`` there is one max over the trace, not a
+        running max with a binary at every step); the other entries are ``UNUSED``."""
+        if steps is None:
+            demand = None
+        else:
+            wanted = {int(k) for k in steps}
+            if any(not 0 <= k < self.n for k in wanted):
+                raise ValueError(f"steps must lie in [0, {self.n - 1}], got {sorted(wanted)}")
+            demand = {}
+            self._propagate(node, sign, wanted, demand)
+        saved, self._demand = self._demand, demand
+        try:
+            return self._value(node, sign)
+        finally:
+            self._demand = saved
+
+    def _value(self, node: ast.Formula, sign: int) -> list[Value]:
+        need = None if self._demand is None else frozenset(self._demand.get((node, sign), ()))
+        key = (node, sign, need)
         if key not in self._memo:
-            self._memo[key] = self._encode(node, sign)
+            self._memo[key] = self._encode(node, sign, need)
         return self._memo[key]
 
-    def _encode(self, node: ast.Formula, sign: int) -> list[Value]:
+    @staticmethod
+    def _equivalent(node: ast.Formula) -> tuple[ast.Formula, int] | None:
+        """The formula (and sign factor) that ``node`` is encoded as, for the operators
+        encoded through others; None for the rest."""
+        if isinstance(node, ast.Predicate) and node.rel == "==":
+            # -|a - b| = min(a - b, b - a): the conjunction of a >= b and a <= b, exactly
+            return ast.And((ast.Predicate(node.left, ">=", node.right, node.span),
+                            ast.Predicate(node.left, "<=", node.right, node.span))), 1
+        if isinstance(node, ast.Implies):
+            return ast.Or((ast.Not(node.left), node.right)), 1
+        if isinstance(node, ast.Iff):
+            a, b = node.left, node.right
+            return ast.And((ast.Or((ast.Not(a), b)), ast.Or((a, ast.Not(b))))), 1
+        if isinstance(node, ast.Release):
+            return ast.Until(node.interval, ast.Not(node.left), ast.Not(node.right)), -1
+        return None
+
+    def _propagate(self, node: ast.Formula, sign: int, steps: set[int],
+                   demand: dict[tuple[ast.Formula, int], set[int]]) -> None:
+        """Record in ``demand`` the steps of every sub-formula that ``steps`` of ``node``
+        need (mirrors ``_encode``)."""
+        have = demand.setdefault((node, sign), set())
+        new = steps - have
+        if not new:
+            return
+        have |= new
         n = self.n
+        same = self._equivalent(node)
+        if same is not None:
+            self._propagate(same[0], sign * same[1], new, demand)
+        elif isinstance(node, ast.Not):
+            self._propagate(node.operand, -sign, new, demand)
+        elif isinstance(node, (ast.And, ast.Or)):
+            for op in node.operands:
+                self._propagate(op, sign, new, demand)
+        elif isinstance(node, ast.UNARY_TEMPORAL):
+            span = interval_steps(node.interval, self.dt, text=self.text)
+            future = isinstance(node, (ast.Eventually, ast.Always))
+            self._propagate(node.operand, sign, set().union(
+                *(_window_steps(t, span.lo, span.hi, n, future) for t in new)), demand)
+        elif isinstance(node, (ast.Until, ast.Since)):  # the chains read every step
+            for op in (node.left, node.right):
+                self._propagate(op, sign, set(range(n)), demand)
+
+    def _encode(self, node: ast.Formula, sign: int, need: frozenset[int] | None) -> list[Value]:
+        n = self.n
+        live = [need is None or k in need for k in range(n)]
         if isinstance(node, ast.Constant):
             value = INF if node.value == (sign > 0) else -INF
             return [value] * n
-        if isinstance(node, ast.Predicate) and node.rel == "==":
-            # -|a - b| = min(a - b, b - a): the conjunction of a >= b and a <= b, exactly
-            both = ast.And((ast.Predicate(node.left, ">=", node.right, node.span),
-                            ast.Predicate(node.left, "<=", node.right, node.span)))
-            return self.encode(both, sign)
+        same = self._equivalent(node)
+        if same is not None:
+            return self._value(same[0], sign * same[1])
         if isinstance(node, ast.Predicate):
             if self.surrogates and node.surrogate is not None:
                 node = ast.Predicate(node.surrogate, node.rel, node.right, node.span)
-            return [self.predicate(node, sign, k) for k in range(n)]
+            return [self.predicate(node, sign, k) if live[k] else UNUSED for k in range(n)]
         if isinstance(node, ast.FormulaRef):
             raise SpecError(f"unresolved formula reference '{node.name}'")
         if isinstance(node, ast.Not):
-            return self.encode(node.operand, -sign)
+            return self._value(node.operand, -sign)
         if isinstance(node, (ast.And, ast.Or)):
-            parts = [self.encode(op, sign) for op in node.operands]
+            parts = [self._value(op, sign) for op in node.operands]
             use_min = isinstance(node, ast.And) == (sign > 0)
             combine = self.vmin if use_min else self.vmax
-            return [combine([p[k] for p in parts]) for k in range(n)]
-        if isinstance(node, ast.Implies):
-            return self.encode(ast.Or((ast.Not(node.left), node.right)), sign)
-        if isinstance(node, ast.Iff):
-            a, b = node.left, node.right
-            both = ast.And((ast.Or((ast.Not(a), b)), ast.Or((a, ast.Not(b)))))
-            return self.encode(both, sign)
+            return [combine([p[k] for p in parts]) if live[k] else UNUSED for k in range(n)]
         if isinstance(node, ast.UNARY_TEMPORAL):
-            values = self.encode(node.operand, sign)
+            values = self._value(node.operand, sign)
             steps = interval_steps(node.interval, self.dt, text=self.text)
             is_max = isinstance(node, (ast.Eventually, ast.Once)) == (sign > 0)
             future = isinstance(node, (ast.Eventually, ast.Always))
-            return self.window(values, steps.lo, steps.hi, is_max, future)
-        if isinstance(node, ast.Release):
-            dual = ast.Until(node.interval, ast.Not(node.left), ast.Not(node.right))
-            return self.encode(dual, -sign)
+            return self.window(values, steps.lo, steps.hi, is_max, future, need)
         if isinstance(node, (ast.Until, ast.Since)):
-            phi = self.encode(node.left, sign)
-            psi = self.encode(node.right, sign)
+            phi = self._value(node.left, sign)
+            psi = self._value(node.right, sign)
             steps = interval_steps(node.interval, self.dt, text=self.text)
-            return self.until(phi, psi, steps.lo, steps.hi, sign, isinstance(node, ast.Until))
+            out = self.until(phi, psi, steps.lo, steps.hi, sign, isinstance(node, ast.Until))
+            return [v if live[k] else UNUSED for k, v in enumerate(out)]
         raise TypeError(f"not a formula node: {node!r}")
 
     def window(
-        self, values: list[Value], lo: int, hi: int | None, is_max: bool, future: bool
+        self, values: list[Value], lo: int, hi: int | None, is_max: bool, future: bool,
+        need: Collection[int] | None = None,
     ) -> list[Value]:
-        """max (or min) over t + [lo, hi] (future, clamped) or t - [lo, hi] (past, clipped)."""
+        """max (or min) over t + [lo, hi] (future, clamped) or t - [lo, hi] (past, clipped),
+        at the steps ``need`` (default all; the others are ``UNUSED``).
+
+        An unbounded window is one running combine (a binary per step for a max) where many
+        steps are wanted, and one combine per wanted step over its whole window where that is
+        no more operands: there a max is a single choice among the steps (binaries that sum
+        to 1), whose relaxation the solver tightens far better than a chain of pairs."""
         n = self.n
         combine = self.vmax if is_max else self.vmin
         empty = -INF if is_max else INF
-        if hi is None or hi >= n - 1:
-            # unbounded (or as good as): one running combine, then a shift by lo
-            acc: list[Value] = [empty] * n
-            order = range(n - 1, -1, -1) if future else range(n)
-            prev: Value | None = None
-            for k in order:
-                prev = values[k] if prev is None else combine([values[k], prev])
-                acc[k] = prev
-            if future:
-                return [acc[min(t + lo, n - 1)] for t in range(n)]
-            return [acc[t - lo] if t - lo >= 0 else empty for t in range(n)]
-        out: list[Value] = []
-        for t in range(n):
-            if future:
-                idx = sorted({min(t + j, n - 1) for j in range(lo, hi + 1)})
-            else:
-                idx = [t - j for j in range(lo, hi + 1) if t - j >= 0]
-            out.append(combine([values[i] for i in idx]) if idx else empty)
+        targets = sorted(range(n) if need is None else need)
+        out: list[Value] = [UNUSED] * n
+        windows = {t: _window_steps(t, lo, hi, n, future) for t in targets}
+        unbounded = hi is None or hi >= n - 1
+        if unbounded and targets:
+            span = set().union(*windows.values())
+            if sum(len(w) for w in windows.values()) > len(span):
+                # a running combine over the span, then a shift by lo
+                acc: dict[int, Value] = {}
+                order = sorted(span, reverse=future)
+                prev: Value | None = None
+                for k in order:
+                    prev = values[k] if prev is None else combine([values[k], prev])
+                    acc[k] = prev
+                for t in targets:
+                    if not windows[t]:
+                        out[t] = empty
+                    else:
+                        out[t] = acc[min(windows[t])] if future else acc[max(windows[t])]
+                return out
+        for t in targets:
+            idx = sorted(windows[t])
+            out[t] = combine([values[i] for i in idx]) if idx else empty
         return out
 
     def until(
@@ -525,7 +623,8 @@ class StlEncoder:
         return v[0] if len(v) == 1 else self._as_var(v)
 
     def max_upper(self, args: list[Bounded]) -> Bounded:
-        lo = max(b.lo for b in args)
+        pair = self._pair_mean(args, upper=False)  # max(a, b) >= (a + b) / 2
+        lo = max(b.lo for b in args) if pair is None else pair.lo
         hi = max(b.hi for b in args)
         s = self.milp.var(lo, hi)
         for b in args:
@@ -601,6 +700,23 @@ def _directions(facets: int, full: bool) -> tuple[list[tuple[float, float]], flo
         angles = [-math.pi / 2 + math.pi * j / half for j in range(half + 1)]
         cos_half = math.cos(math.pi / (2 * half))
     return [(math.cos(a), math.sin(a)) for a in angles], cos_half
+
+
+def _window_steps(t: int, lo: int, hi: int | None, n: int, future: bool) -> set[int]:
+    """The steps a window t + [lo, hi] (future, clamped to the trace) or t - [lo, hi]
+    (past, clipped at 0) reads; hi None (or past the trace) is unbounded."""
+    if future:
+        last = n - 1 if hi is None else min(t + hi, n - 1)
+        return set(range(min(t + lo, n - 1), last + 1))
+    first = 0 if hi is None else max(t - hi, 0)
+    return set(range(first, t - lo + 1))
+
+
+def _check_used(v: Value) -> None:
+    """RuntimeError if an entry that was never encoded (``UNUSED``) is combined: the demand
+    pass and the encoding disagree."""
+    if v is UNUSED:
+        raise RuntimeError("internal error: an unencoded step's value was used")
 
 
 def _dedupe(items: list[Bounded]) -> list[Bounded]:
