@@ -207,6 +207,8 @@ class _Builder:
         self.design = design_space(mission)
         self.model = mission.model
         self.effort_vars: list[int] = []
+        #: per example: the variables of the states (steps + 1, n) and inputs (steps + 1, m)
+        self.traces: list[tuple[np.ndarray, np.ndarray]] = []
         d = mission.design
         self.lookup = reference_lookup(mission.steps, self.design.knots, d.knot_every,
                                        d.interpolation)
@@ -314,6 +316,7 @@ class _Builder:
                     milp.at_most(LinExpr.var(int(u[k, i])) - LinExpr.var(e))
                     milp.at_most(-LinExpr.var(int(u[k, i])) - LinExpr.var(e))
                     self.effort_vars.append(e)
+        self.traces.append((x, u))
         self._tighten(self._encoder(x, u), x, u, A, B, E @ w.T)
         encoder = self._encoder(x, u)  # its cells carry the tightened bounds
         self._constrain(encoder)

@@ -292,10 +292,12 @@ class StlEncoder:
 
     def _encode(self, node: ast.Formula, sign: int, need: frozenset[int] | None) -> list[Value]:
         n = self.n
+        if need is not None and not need:  # read by nobody (a window that reads no step)
+            return [UNUSED] * n
         live = [need is None or k in need for k in range(n)]
         if isinstance(node, ast.Constant):
             value = INF if node.value == (sign > 0) else -INF
-            return [value] * n
+            return [value if live[k] else UNUSED for k in range(n)]
         same = self._equivalent(node)
         if same is not None:
             return self._value(same[0], sign * same[1])
