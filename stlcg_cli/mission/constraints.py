@@ -26,8 +26,9 @@ def constraint_names(mission: Mission) -> list[str]:
     return list(mission.constraints)
 
 
-def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
-    """table (N, columns) -> (n_constraints, N) per-step margins, +inf outside each window.
+def constraint_values_fn(mission: Mission, names: list[str]) -> TableFn:
+    """table (N, columns) -> (n_constraints, N): each constraint's expression at every step
+    (the value its bounds apply to, not the margin).
 
     ``names`` are the table's column names (``simulate.table_names``).
     """
@@ -37,6 +38,22 @@ def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
         compile_expression(c.expr, index, text=c.text, source=mission.source)
         for c in mission.constraints.values()
     ]
+
+    def values(table: jax.Array) -> jax.Array:
+        if not exprs:
+            return jnp.zeros((0, n), table.dtype)
+        return jnp.stack([jnp.broadcast_to(f(table), (n,)) for f in exprs])
+
+    return values
+
+
+def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
+    """table (N, columns) -> (n_constraints, N) per-step margins, +inf outside each window.
+
+    ``names`` are the table's column names (``simulate.table_names``).
+    """
+    n = mission.steps + 1
+    values_of = constraint_values_fn(mission, names)
     cons = list(mission.constraints.values())
     steps = np.arange(n)
     windows = np.stack([(steps >= c.first) & (steps <= c.last) for c in cons]) if cons else (
@@ -46,8 +63,7 @@ def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
         if not cons:
             return jnp.zeros((0, n), table.dtype)
         rows = []
-        for c, f in zip(cons, exprs):
-            value = jnp.broadcast_to(f(table), (n,))
+        for c, value in zip(cons, values_of(table)):
             sides = []
             if c.lo is not None:
                 sides.append(value - c.lo)

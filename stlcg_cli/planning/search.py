@@ -36,6 +36,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import SpecError
+from ..mission.constraints import constraint_values_fn
+from ..mission.simulate import rollout_fn, table_names
 from ..mission.spaces import DesignSpace, Theta
 from .optimize import ThetaResult, projected_adam
 from .problem import Problem
@@ -433,8 +435,10 @@ def _seed_slack(problem: Problem, theta0: Theta, settings: SearchSettings) -> np
     """(n_constraints, N): how far inside its bounds the nominal MILP keeps each hard
     constraint at each step. The sum of the soft margin's largest error (so the polishing
     optimiser's penalty does not push the seed away) and the most the exogenous box can move
-    the margin, |d margin / d chi| . half-width at the nominal chi (exact for the affine
-    closed loops the MILP encodes: there the derivative does not depend on the design)."""
+    the margin, |d value / d chi| . half-width at the nominal chi, the derivative of the
+    constrained expression (exact for the affine closed loops the MILP encodes: there it does
+    not depend on the design). Not of the margin: a two-sided margin min(v - lo, hi - v) at
+    a tie (an arena's centre) has derivative 0 there."""
     mission = problem.mission
     n = mission.steps + 1
     soft = math.log(2 * n) / settings.smoothing
@@ -445,7 +449,10 @@ def _seed_slack(problem: Problem, theta0: Theta, settings: SearchSettings) -> np
     half = 0.5 * (problem.chi.upper - problem.chi.lower)
     if problem.chi.size == 0:
         return np.full((len(names), n), soft)
-    jac = jax.jacfwd(problem.constraint_traces, argnums=1)(theta0, nominal)  # (n_c, N, d)
+    rollout = rollout_fn(mission)
+    values = constraint_values_fn(mission, table_names(mission))
+    jac = jax.jacfwd(lambda th, chi: values(rollout(th, chi).table), argnums=1)(
+        theta0, nominal)  # (n_c, N, d)
     spread = np.asarray(jnp.where(jnp.isfinite(jac), jnp.abs(jac), 0.0)) @ half
     return soft + spread
 
