@@ -8,7 +8,11 @@ binaries (v <= each operand); a max of n operands needs n binaries (one when n =
 rows ``v <= a_i + M_i (1 - b_i)``, every M_i computed from interval bounds of the operands
 rather than one global constant. Unbounded windows and until use the O(N) recursions
 F(t) = max(phi(t), F(t + 1)) and U(t) = min(phi(t), max(psi(t), U(t + 1))); bounded windows
-enumerate theirs, O(N w).
+enumerate theirs, O(N w). Asked for some steps only (``encode(..., steps=...)``, a spec at
+t = 0), the encoder builds only what those steps read, and an unbounded window read at few
+steps becomes one max over its whole window there (binaries that sum to 1). Mins and maxes
+also carry the bound of their operands' pairwise mean, min(a, b) <= (a + b) / 2 <= max(a, b),
+which keeps the big-M constants of a box's face margins at its half-width.
 
 Predicates must be affine in the signals, plus norm / abs / max / min of piecewise-affine
 arguments (nested: max and min of anything encodable, norms of affine arguments or of
