@@ -16,7 +16,7 @@ pytest.importorskip("highspy")
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.spaces import exogenous_space
 from stlcg_cli.planning.mip import _Builder, solve_mip
-from stlcg_cli.planning.mip_encode import UNUSED, Bounded, value_bounds
+from stlcg_cli.planning.mip_values import UNUSED, Bounded, value_bounds
 from stlcg_cli.stl.parser import parse_formula
 from tests.helpers import pinned_encoder, solve_top
 from tests.stl.reference import exact_trace
@@ -75,14 +75,14 @@ def test_steps_out_of_the_trace_are_refused():
 
 def test_a_min_of_opposite_faces_is_bounded_by_half_the_width():
     milp, enc = pinned_encoder({"x": np.array([1.7])}, 1.0, box=10.0)
-    x = enc.columns["x"][0]
+    x = enc.predicates.columns["x"][0]
     assert isinstance(x, Bounded)
-    low, high = enc.bounded(x.expr - 1.0), enc.bounded(3.0 - x.expr)  # inside [1, 3]
-    value = enc.vmin([(low,), (high,)])
+    low, high = enc.values.bounded(x.expr - 1.0), enc.values.bounded(3.0 - x.expr)  # inside [1, 3]
+    value = enc.values.vmin([(low,), (high,)])
     _, hi = value_bounds(value)
     assert hi == pytest.approx(1.0, abs=1e-6)  # not min(9, 13)
     assert solve_top(milp, value) == pytest.approx(min(1.7 - 1.0, 3.0 - 1.7), abs=1e-6)
-    upper = enc.max_upper([enc.bounded(-low.expr), enc.bounded(-high.expr)])
+    upper = enc.values.max_upper([enc.values.bounded(-low.expr), enc.values.bounded(-high.expr)])
     assert upper.lo == pytest.approx(-1.0, abs=1e-6)  # max(a, b) >= (a + b) / 2
 
 

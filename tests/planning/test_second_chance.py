@@ -46,13 +46,26 @@ def mission():
 
 
 def test_a_stalled_loop_gets_the_search_once(mission, monkeypatch):
-    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.3, -0.3])
+    # rounds 1-4, the adversary on the search's winner (-0.2: better, adopted), rounds 5-6
+    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.2, -0.3, -0.3])
     result = plan(mission, settings_for(mission, FAST), 0)
     # the gate passed (the nominal local optimum holds), then the search once, at round 4:
     # the first round without improvement
     assert calls == ["auto", "always"]
     assert result.search is not None and "after round 4" in result.search.reason
-    assert any("round 4: not robust yet; the global search ran" in n for n in result.notes)
+    note = next(n for n in result.notes if "round 4: not robust yet; the global search ran" in n)
+    assert "adopted: worst case -0.2 against -0.3" in note
+    assert len(result.history) == 6
+
+
+def test_the_search_winner_must_beat_the_current_design_under_the_adversary(
+        mission, monkeypatch):
+    # the winner's worst case (-0.45) is worse than the current design's (-0.3): kept
+    calls = _scripted(monkeypatch, [-0.5, -0.4, -0.3, -0.3, -0.45, -0.3, -0.3])
+    result = plan(mission, settings_for(mission, FAST), 0)
+    assert calls == ["auto", "always"]
+    note = next(n for n in result.notes if "global search ran" in n)
+    assert "kept the current design: the winner's worst case -0.45 is no better than -0.3" in note
     assert len(result.history) == 6
 
 
@@ -61,3 +74,14 @@ def test_an_improving_loop_is_left_alone(mission, monkeypatch):
     result = plan(mission, settings_for(mission, FAST), 0)
     assert calls == ["auto"]
     assert not any("global search ran" in n for n in result.notes)
+
+
+@pytest.mark.parametrize(("before", "now", "expected"), [
+    (None, (-0.3, 0.5), False),            # the first round has nothing to compare with
+    ((-0.3, 0.50), (-0.3, 0.51), True),    # narrow passage: both flat (objective up)
+    ((-2.0, 0.296), (-2.0, 0.282), False),  # mission 2: worst flat, objective -4.7 %
+    ((-0.5, 0.5), (-0.4, 0.5), False),     # the worst case improved
+    ((-0.3, 0.500), (-0.3, 0.496), True),  # objective -0.8 %: within the 1 % tolerance
+])
+def test_has_stalled_needs_both_score_and_objective_flat(before, now, expected):
+    assert planner_mod.has_stalled(before, now) is expected
