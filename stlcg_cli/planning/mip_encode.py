@@ -7,6 +7,9 @@ gives the exact optimum. Negations are pushed to the predicates (``sign``). And 
 min and max of their operands, temporal operators those over their windows: unbounded windows
 and until use the O(N) recursions F(t) = max(phi(t), F(t + 1)) and
 U(t) = min(phi(t), max(psi(t), U(t + 1))); bounded windows enumerate theirs, O(N w).
+Asked for some steps only (``encode(..., steps=...)``, a spec at t = 0), the encoder builds
+only what those steps read, and an unbounded window read at few steps becomes one max over
+its whole window there (binaries that sum to 1).
 
 Three layers: ``mip_values`` holds the encoded values and the rows for their min, max and
 norms (big-M constants from interval bounds, norms as polygons); ``mip_predicates`` encodes
@@ -16,7 +19,7 @@ this module walks the formula tree (and re-exports the types and the error its c
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 
 from ..errors import SpecError
 from ..stl import ast
@@ -24,7 +27,7 @@ from ..stl.analysis import interval_steps
 from .milp import Milp
 from .mip_predicates import NotEncodableError as NotEncodableError
 from .mip_predicates import PredicateEncoder
-from .mip_values import INF, ValueEncoder
+from .mip_values import INF, UNUSED, ValueEncoder
 from .mip_values import Bounded as Bounded
 from .mip_values import Value as Value
 from .mip_values import value_at as value_at
@@ -55,7 +58,9 @@ class StlEncoder:
         self.n = length
         self.dt = dt
         self.surrogates = bool(surrogates)
-        self._memo: dict[tuple[ast.Formula, int], list[Value]] = {}
+        self._memo: dict[tuple[ast.Formula, int, frozenset[int] | None], list[Value]] = {}
+        #: while a demand-driven encode runs: the steps wanted of each (sub-formula, sign)
+        self._demand: dict[tuple[ast.Formula, int], set[int]] | None = None
 
     @property
     def text(self) -> str | None:
@@ -71,83 +76,152 @@ class StlEncoder:
         return self.predicates.predicate(node, sign, k)
 
     # ------------------------------------------------------------------ formulas
-    def encode(self, node: ast.Formula, sign: int = 1) -> list[Value]:
-        """Encoded robustness of ``node`` (sign = 1) or of its negation (sign = -1), per step."""
-        key = (node, sign)
+    def encode(
+        self, node: ast.Formula, sign: int = 1, steps: Iterable[int] | None = None
+    ) -> list[Value]:
+        """Encoded robustness of ``node`` (sign = 1) or of its negation (sign = -1), per step.
+
+        ``steps``: the steps whose values are wanted (default: all). Only what those need is
+        encoded (a spec is judged at t = 0: ``F phi`` there is one max over the trace, not a
+        running max with a binary at every step); the other entries are ``UNUSED``."""
+        demand: dict[tuple[ast.Formula, int], set[int]] | None = None
+        if steps is not None:
+            wanted = {int(k) for k in steps}
+            if any(not 0 <= k < self.n for k in wanted):
+                raise ValueError(f"steps must lie in [0, {self.n - 1}], got {sorted(wanted)}")
+            demand = {}
+            self._propagate(node, sign, wanted, demand)
+        saved, self._demand = self._demand, demand
+        try:
+            return self._value(node, sign)
+        finally:
+            self._demand = saved
+
+    def _value(self, node: ast.Formula, sign: int) -> list[Value]:
+        need = None if self._demand is None else frozenset(self._demand.get((node, sign), ()))
+        key = (node, sign, need)
         if key not in self._memo:
-            self._memo[key] = self._encode(node, sign)
+            self._memo[key] = self._encode(node, sign, need)
         return self._memo[key]
 
-    def _encode(self, node: ast.Formula, sign: int) -> list[Value]:
-        n = self.n
-        if isinstance(node, ast.Constant):
-            value = INF if node.value == (sign > 0) else -INF
-            return [value] * n
+    @staticmethod
+    def _equivalent(node: ast.Formula) -> tuple[ast.Formula, int] | None:
+        """The formula (and sign factor) that ``node`` is encoded as, for the operators
+        encoded through others; None for the rest."""
         if isinstance(node, ast.Predicate) and node.rel == "==":
             # -|a - b| = min(a - b, b - a): the conjunction of a >= b and a <= b, exactly
-            both = ast.And((ast.Predicate(node.left, ">=", node.right, node.span),
-                            ast.Predicate(node.left, "<=", node.right, node.span)))
-            return self.encode(both, sign)
+            return ast.And((ast.Predicate(node.left, ">=", node.right, node.span),
+                            ast.Predicate(node.left, "<=", node.right, node.span))), 1
+        if isinstance(node, ast.Implies):
+            return ast.Or((ast.Not(node.left), node.right)), 1
+        if isinstance(node, ast.Iff):
+            a, b = node.left, node.right
+            return ast.And((ast.Or((ast.Not(a), b)), ast.Or((a, ast.Not(b))))), 1
+        if isinstance(node, ast.Release):
+            return ast.Until(node.interval, ast.Not(node.left), ast.Not(node.right)), -1
+        return None
+
+    def _propagate(self, node: ast.Formula, sign: int, steps: set[int],
+                   demand: dict[tuple[ast.Formula, int], set[int]]) -> None:
+        """Record in ``demand`` the steps of every sub-formula that ``steps`` of ``node``
+        need (mirrors ``_encode``)."""
+        have = demand.setdefault((node, sign), set())
+        new = steps - have
+        if not new:
+            return
+        have |= new
+        n = self.n
+        same = self._equivalent(node)
+        if same is not None:
+            self._propagate(same[0], sign * same[1], new, demand)
+        elif isinstance(node, ast.Not):
+            self._propagate(node.operand, -sign, new, demand)
+        elif isinstance(node, (ast.And, ast.Or)):
+            for op in node.operands:
+                self._propagate(op, sign, new, demand)
+        elif isinstance(node, ast.UNARY_TEMPORAL):
+            span = interval_steps(node.interval, self.dt, text=self.text)
+            future = isinstance(node, (ast.Eventually, ast.Always))
+            self._propagate(node.operand, sign, set().union(
+                *(_window_steps(t, span.lo, span.hi, n, future) for t in new)), demand)
+        elif isinstance(node, (ast.Until, ast.Since)):  # the chains read every step
+            for op in (node.left, node.right):
+                self._propagate(op, sign, set(range(n)), demand)
+
+    def _encode(self, node: ast.Formula, sign: int, need: frozenset[int] | None) -> list[Value]:
+        n = self.n
+        if need is not None and not need:  # read by nobody (a window that reads no step)
+            return [UNUSED] * n
+        live = [need is None or k in need for k in range(n)]
+        if isinstance(node, ast.Constant):
+            value = INF if node.value == (sign > 0) else -INF
+            return [value if live[k] else UNUSED for k in range(n)]
+        same = self._equivalent(node)
+        if same is not None:
+            return self._value(same[0], sign * same[1])
         if isinstance(node, ast.Predicate):
             if self.surrogates and node.surrogate is not None:
                 node = ast.Predicate(node.surrogate, node.rel, node.right, node.span)
-            return [self.predicate(node, sign, k) for k in range(n)]
+            return [self.predicate(node, sign, k) if live[k] else UNUSED for k in range(n)]
         if isinstance(node, ast.FormulaRef):
             raise SpecError(f"unresolved formula reference '{node.name}'")
         if isinstance(node, ast.Not):
-            return self.encode(node.operand, -sign)
+            return self._value(node.operand, -sign)
         if isinstance(node, (ast.And, ast.Or)):
-            parts = [self.encode(op, sign) for op in node.operands]
+            parts = [self._value(op, sign) for op in node.operands]
             use_min = isinstance(node, ast.And) == (sign > 0)
             combine = self.values.vmin if use_min else self.values.vmax
-            return [combine([p[k] for p in parts]) for k in range(n)]
-        if isinstance(node, ast.Implies):
-            return self.encode(ast.Or((ast.Not(node.left), node.right)), sign)
-        if isinstance(node, ast.Iff):
-            a, b = node.left, node.right
-            both = ast.And((ast.Or((ast.Not(a), b)), ast.Or((a, ast.Not(b)))))
-            return self.encode(both, sign)
+            return [combine([p[k] for p in parts]) if live[k] else UNUSED for k in range(n)]
         if isinstance(node, ast.UNARY_TEMPORAL):
-            values = self.encode(node.operand, sign)
+            values = self._value(node.operand, sign)
             steps = interval_steps(node.interval, self.dt, text=self.text)
             is_max = isinstance(node, (ast.Eventually, ast.Once)) == (sign > 0)
             future = isinstance(node, (ast.Eventually, ast.Always))
-            return self.window(values, steps.lo, steps.hi, is_max, future)
-        if isinstance(node, ast.Release):
-            dual = ast.Until(node.interval, ast.Not(node.left), ast.Not(node.right))
-            return self.encode(dual, -sign)
+            return self.window(values, steps.lo, steps.hi, is_max, future, need)
         if isinstance(node, (ast.Until, ast.Since)):
-            phi = self.encode(node.left, sign)
-            psi = self.encode(node.right, sign)
+            phi = self._value(node.left, sign)
+            psi = self._value(node.right, sign)
             steps = interval_steps(node.interval, self.dt, text=self.text)
-            return self.until(phi, psi, steps.lo, steps.hi, sign, isinstance(node, ast.Until))
+            out = self.until(phi, psi, steps.lo, steps.hi, sign, isinstance(node, ast.Until))
+            return [v if live[k] else UNUSED for k, v in enumerate(out)]
         raise TypeError(f"not a formula node: {node!r}")
 
     def window(
-        self, values: list[Value], lo: int, hi: int | None, is_max: bool, future: bool
+        self, values: list[Value], lo: int, hi: int | None, is_max: bool, future: bool,
+        need: Collection[int] | None = None,
     ) -> list[Value]:
-        """max (or min) over t + [lo, hi] (future, clamped) or t - [lo, hi] (past, clipped)."""
+        """max (or min) over t + [lo, hi] (future, clamped) or t - [lo, hi] (past, clipped),
+        at the steps ``need`` (default all; the others are ``UNUSED``).
+
+        An unbounded window is one running combine (a binary per step for a max) where many
+        steps are wanted, and one combine per wanted step over its whole window where that is
+        no more operands: there a max is a single choice among the steps (binaries that sum
+        to 1), whose relaxation the solver tightens far better than a chain of pairs."""
         n = self.n
         combine = self.values.vmax if is_max else self.values.vmin
         empty = -INF if is_max else INF
-        if hi is None or hi >= n - 1:
-            # unbounded (or as good as): one running combine, then a shift by lo
-            acc: list[Value] = [empty] * n
-            order = range(n - 1, -1, -1) if future else range(n)
-            prev: Value | None = None
-            for k in order:
-                prev = values[k] if prev is None else combine([values[k], prev])
-                acc[k] = prev
-            if future:
-                return [acc[min(t + lo, n - 1)] for t in range(n)]
-            return [acc[t - lo] if t - lo >= 0 else empty for t in range(n)]
-        out: list[Value] = []
-        for t in range(n):
-            if future:
-                idx = sorted({min(t + j, n - 1) for j in range(lo, hi + 1)})
-            else:
-                idx = [t - j for j in range(lo, hi + 1) if t - j >= 0]
-            out.append(combine([values[i] for i in idx]) if idx else empty)
+        targets = sorted(range(n) if need is None else need)
+        out: list[Value] = [UNUSED] * n
+        windows = {t: _window_steps(t, lo, hi, n, future) for t in targets}
+        unbounded = hi is None or hi >= n - 1
+        if unbounded and targets:
+            span = set().union(*windows.values())
+            if sum(len(w) for w in windows.values()) > len(span):
+                # a running combine over the span, then a shift by lo
+                acc: dict[int, Value] = {}
+                prev: Value | None = None
+                for k in sorted(span, reverse=future):
+                    prev = values[k] if prev is None else combine([values[k], prev])
+                    acc[k] = prev
+                for t in targets:
+                    if not windows[t]:
+                        out[t] = empty
+                    else:
+                        out[t] = acc[min(windows[t])] if future else acc[max(windows[t])]
+                return out
+        for t in targets:
+            idx = sorted(windows[t])
+            out[t] = combine([values[i] for i in idx]) if idx else empty
         return out
 
     def until(
@@ -208,3 +282,13 @@ class StlEncoder:
                 head = [t - j for j in range(lo) if t - j >= 0]
             out.append(outer([*(phi[i] for i in head), value]) if head else value)
         return out
+
+
+def _window_steps(t: int, lo: int, hi: int | None, n: int, future: bool) -> set[int]:
+    """The steps a window t + [lo, hi] (future, clamped to the trace) or t - [lo, hi]
+    (past, clipped at 0) reads; hi None (or past the trace) is unbounded."""
+    if future:
+        last = n - 1 if hi is None else min(t + hi, n - 1)
+        return set(range(min(t + lo, n - 1), last + 1))
+    first = 0 if hi is None else max(t - hi, 0)
+    return set(range(first, t - lo + 1))

@@ -3,7 +3,9 @@
 A value is a constant (possibly +-inf) or the min of affine expressions with sound bounds
 (``Bounded``). A min needs no binaries (v <= each operand); a max of n operands needs n
 binaries (one when n = 2) and big-M rows ``v <= a_i + M_i (1 - b_i)``, every M_i computed from
-interval bounds of the operands rather than one global constant. Norms are polygons with
+interval bounds of the operands rather than one global constant. Mins and maxes also carry
+the bound of their operands' pairwise mean, min(a, b) <= (a + b) / 2 <= max(a, b), which keeps
+the big-M constants of a box's face margins at its half-width. Norms are polygons with
 ``facets`` sides per plane (nested for 3 or more arguments): ``norm_upper`` over-estimates
 (linear rows), ``norm_lower`` under-estimates (binaries choose a facet), each level by at most
 a factor cos(pi / facets). ``mip_predicates`` and ``mip_encode`` build on these.
@@ -37,6 +39,10 @@ Value = float | tuple[Bounded, ...]
 
 #: Min-sets longer than this become one variable (keeps rows linear in the formula size).
 _FLAT_LIMIT = 8
+
+#: The entry of an encoded trace at a step nobody asked for (``StlEncoder.encode``'s
+#: ``steps``): no variable or row was made for it, and combining it is an internal error.
+UNUSED: float = float("nan")
 
 
 def value_bounds(v: Value) -> tuple[float, float]:
@@ -83,10 +89,29 @@ class ValueEncoder:
         return Bounded(expr, lo, hi)
 
     # ------------------------------------------------------------------ min / max
+    def pair_mean(self, items: Sequence[Bounded], *, upper: bool) -> Bounded | None:
+        """The mean of the two items whose mean has the lowest upper bound (``upper``) or
+        the highest lower bound, if that bound is tighter than every item's own: min(a, b)
+        <= (a + b) / 2 <= max(a, b). Opposite faces of a box cancel in the sum, so the min of
+        a box's face margins is bounded by half its width, not by the arena."""
+        if not 2 <= len(items) <= _FLAT_LIMIT:
+            return None
+        best = min(b.hi for b in items) if upper else max(b.lo for b in items)
+        out = None
+        for i in range(len(items)):
+            for j in range(i + 1, len(items)):
+                mean = self.bounded((items[i].expr + items[j].expr) * 0.5)
+                bound = mean.hi if upper else mean.lo
+                tol = 1e-9 * (1.0 + abs(best))
+                if (bound < best - tol) if upper else (bound > best + tol):
+                    best, out = bound, mean
+        return out
+
     def vmin(self, values: Sequence[Value]) -> Value:
         """The min of encoded values: no binaries."""
         items: list[Bounded] = []
         for v in values:
+            check_used(v)
             if isinstance(v, float):
                 if v == -INF:
                     return -INF
@@ -100,6 +125,9 @@ class ValueEncoder:
         if all(b.expr.is_constant for b in items):
             return float(min(b.expr.const for b in items))
         items = _dedupe(items)
+        pair = self.pair_mean(items, upper=True)
+        if pair is not None:  # min(a, b) <= (a + b) / 2: a tighter hi, and still exact
+            items.append(pair)
         if len(items) <= _FLAT_LIMIT:
             return tuple(items)
         lo, hi = min(b.lo for b in items), min(b.hi for b in items)
@@ -112,6 +140,7 @@ class ValueEncoder:
         """The max of encoded values: binaries and big-M rows (see the module docstring)."""
         kept: list[Value] = []
         for v in values:
+            check_used(v)
             if isinstance(v, float):
                 if v == INF:
                     return INF
@@ -159,7 +188,8 @@ class ValueEncoder:
 
     def max_upper(self, args: list[Bounded]) -> Bounded:
         """A variable at or above max(args): linear rows, no binaries."""
-        lo = max(b.lo for b in args)
+        pair = self.pair_mean(args, upper=False)  # max(a, b) >= (a + b) / 2
+        lo = max(b.lo for b in args) if pair is None else pair.lo
         hi = max(b.hi for b in args)
         s = self.milp.var(lo, hi)
         for b in args:
@@ -236,6 +266,13 @@ def _directions(facets: int, full: bool) -> tuple[list[tuple[float, float]], flo
         angles = [-math.pi / 2 + math.pi * j / half for j in range(half + 1)]
         cos_half = math.cos(math.pi / (2 * half))
     return [(math.cos(a), math.sin(a)) for a in angles], cos_half
+
+
+def check_used(v: Value) -> None:
+    """RuntimeError if an entry that was never encoded (``UNUSED``) is combined: the demand
+    pass and the encoding disagree."""
+    if v is UNUSED:
+        raise RuntimeError("internal error: an unencoded step's value was used")
 
 
 def _dedupe(items: list[Bounded]) -> list[Bounded]:
