@@ -28,12 +28,10 @@ from ..stl.regions import (
     RegionError,
 )
 from ._reading import (
-    _IDENTIFIER,
     ReaderBase,
     _expression_names,
     _formula_names,
     _intervals,
-    _is_keyword,
     _node_at,
     _Parsed,
 )
@@ -213,14 +211,7 @@ class FormulaSections(ReaderBase):
 
     def check_region_name(self, key: str, key_node: Node, what: str) -> None:
         """Region and group names are written in spec text, so they must be names there."""
-        if not _IDENTIFIER.fullmatch(key):
-            raise self.err(
-                f"{what} name '{key}' is not a valid name (letters, digits and _, not "
-                "starting with a digit)",
-                key_node,
-            )
-        if _is_keyword(key):
-            raise self.err(f"{what} name '{key}' is a keyword of the STL language", key_node)
+        self.check_identifier(key, key_node, what)
 
     def region(self, name: str, node: Node, quantities: Sequence[str]) -> Region:
         doc = self.doc

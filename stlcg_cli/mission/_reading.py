@@ -182,8 +182,8 @@ class ReaderBase:
 
     # ------------------------------------------------------------------ names
 
-    def check_new_name(self, key: str, key_node: Node, model: Model, what: str) -> None:
-        """A name the mission defines (a signal or formula) must be usable in STL text."""
+    def check_identifier(self, key: str, key_node: Node, what: str) -> None:
+        """A name written in spec text must be a name there: an identifier, not a keyword."""
         if not _IDENTIFIER.fullmatch(key):
             raise self.err(
                 f"{what} name '{key}' is not a valid name (letters, digits and _, not "
@@ -192,6 +192,10 @@ class ReaderBase:
             )
         if _is_keyword(key):
             raise self.err(f"{what} name '{key}' is a keyword of the STL language", key_node)
+
+    def check_new_name(self, key: str, key_node: Node, model: Model, what: str) -> None:
+        """A name the mission defines (a signal or formula) must be usable in STL text."""
+        self.check_identifier(key, key_node, what)
         if key == "t":
             raise self.err(f"{what} name 't' is taken: t is the time signal", key_node)
         for kind, names in (("state", model.states), ("input", model.inputs)):
