@@ -9,7 +9,7 @@ import numpy as np
 
 from ..mission.spaces import DesignSpace, Theta
 from ._search_settings import DRAWN_KINDS, NEAR, ExamplesFn, LossAtFn, SearchSettings
-from .optimize import projected_adam
+from .optimize import combine_examples, projected_adam
 from .problem import Problem, ThetaChiFn
 
 
@@ -25,15 +25,7 @@ def loss_at(problem: Problem, objective: str, temperature: float) -> LossAtFn:
 
     def loss(theta: Theta, examples: jax.Array, mask: jax.Array, k: jax.Array) -> jax.Array:
         J, V = terms(theta, examples, k)
-        count = jnp.maximum(mask.astype(J.dtype).sum(), 1.0)
-        if objective == "mean":
-            value = jnp.sum(jnp.where(mask, J, 0.0)) / count
-        else:
-            scaled = jnp.where(mask, temperature * J, -jnp.inf)
-            value = (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
-        if constrained:
-            value = value + mu * jnp.sum(jnp.where(mask, V, 0.0))
-        return value
+        return combine_examples(J, V if constrained else None, mask, objective, temperature, mu)
 
     return loss
 

@@ -50,18 +50,24 @@ def example_loss(
             J, V = terms(theta, examples)
         else:
             J = costs(theta, examples)
-        weight = mask.astype(J.dtype)
-        count = jnp.maximum(weight.sum(), 1.0)
-        if objective == "mean":
-            value = jnp.sum(jnp.where(mask, J, 0.0)) / count
-        else:
-            scaled = jnp.where(mask, temperature * J, -jnp.inf)
-            value = (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
-        if constrained:
-            value = value + mu * jnp.sum(jnp.where(mask, V, 0.0))
-        return value
+        return combine_examples(J, V if constrained else None, mask, objective, temperature, mu)
 
     return loss
+
+
+def combine_examples(J: jax.Array, V: jax.Array | None, mask: jax.Array, objective: str,
+                     temperature: float, mu: float) -> jax.Array:
+    """The example loss from per-example costs J and violations V (None: no constraints):
+    the masked mean of J or its soft worst case, plus mu times the summed violation."""
+    count = jnp.maximum(mask.astype(J.dtype).sum(), 1.0)
+    if objective == "mean":
+        value = jnp.sum(jnp.where(mask, J, 0.0)) / count
+    else:
+        scaled = jnp.where(mask, temperature * J, -jnp.inf)
+        value = (jax.nn.logsumexp(scaled) - jnp.log(count)) / temperature
+    if V is not None:
+        value = value + mu * jnp.sum(jnp.where(mask, V, 0.0))
+    return value
 
 
 def make_theta_optimizer(
