@@ -70,7 +70,7 @@ def main() -> None:
                                objective=settings.objective, temperature=settings.temperature)
     mask = jnp.asarray(np.arange(cap) < count)
     ex = jnp.asarray(buf)
-    lowered = opt.lower(theta, ex, mask)
+    lowered = opt.lower(theta, ex, mask, jnp.asarray(1.0))
     tick("optimizer: trace + lower")
     opt = lowered.compile()
     tick("optimizer: XLA compile")

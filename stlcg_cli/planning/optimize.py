@@ -25,6 +25,9 @@ class ThetaResult(NamedTuple):
     losses: jax.Array  # the loss at every iteration
 
 
+#: A compiled (theta0, examples, mask, step) -> ThetaResult (see ``make_theta_optimizer``).
+SteppedOptimizerFn: TypeAlias = Callable[[Theta, jax.Array, jax.Array, jax.Array], ThetaResult]
+
 #: The projected-Adam scan's carry: (theta, Adam state, best iterate, its loss).
 _Carry: TypeAlias = tuple[Theta, optax.OptState, Theta, jax.Array]
 
@@ -78,12 +81,19 @@ def make_theta_optimizer(
     objective: str = "mean",
     temperature: float = 10.0,
 ) -> jax.stages.Wrapped:
-    """A jitted (theta0, examples, mask) -> ThetaResult minimising the example loss in the box
-    (a ``jax.stages.Wrapped``, so the planner can lower and compile it ahead of time)."""
+    """A jitted (theta0, examples, mask, step) -> ThetaResult minimising the example loss in
+    the box (a ``jax.stages.Wrapped``, so the planner can lower and compile it ahead of time).
+    ``step`` scales every Adam update (1: the learning rate as given), traced, so that a
+    smaller step needs no second program."""
     loss = example_loss(problem, objective, temperature)
     lower, upper = problem.theta_bounds()
-    return jax.jit(projected_adam(loss, lower, upper, iterations=iterations,
-                                  learning_rate=learning_rate))
+    run = projected_adam(loss, lower, upper, iterations=iterations, learning_rate=learning_rate)
+
+    def optimise(theta0: Theta, examples: jax.Array, mask: jax.Array,
+                 step: jax.Array) -> ThetaResult:
+        return run(theta0, examples, mask, scale=step)
+
+    return jax.jit(optimise)
 
 
 def projected_adam(
@@ -94,14 +104,14 @@ def projected_adam(
     iterations: int,
     learning_rate: float,
 ) -> Callable[..., ThetaResult]:
-    """(theta0, *args) -> ThetaResult minimising loss(theta, *args) over the box [lower, upper]
-    with Adam (cosine-decayed step) and projection, as one ``lax.scan``; pure, not jitted (so
-    it can be vmapped over theta0)."""
+    """(theta0, *args, scale=1) -> ThetaResult minimising loss(theta, *args) over the box
+    [lower, upper] with Adam (cosine-decayed step, every update times ``scale``) and
+    projection, as one ``lax.scan``; pure, not jitted (so it can be vmapped over theta0)."""
     schedule = optax.cosine_decay_schedule(learning_rate, iterations, alpha=0.05)
     optimizer = optax.adam(schedule)
     value_and_grad = jax.value_and_grad(loss)
 
-    def run(theta0: Theta, *args: jax.Array) -> ThetaResult:
+    def run(theta0: Theta, *args: jax.Array, scale: jax.Array | float = 1.0) -> ThetaResult:
         state = optimizer.init(theta0)
         init_loss = loss(theta0, *args)
 
@@ -117,6 +127,7 @@ def projected_adam(
             # rules (the program is the same either way)
             with jax.numpy_dtype_promotion("standard"):
                 updates, opt_state = optimizer.update(grad, opt_state, theta)
+            updates = jax.tree.map(lambda u: scale * u, updates)
             theta = optax.apply_updates(theta, updates)
             theta = jax.tree.map(jnp.clip, theta, lower, upper)
             return (theta, opt_state, best, best_loss), value

@@ -47,10 +47,10 @@ from ._plan_settings import settings_dict as settings_dict
 from ._plan_settings import settings_for as settings_for
 from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
-from .optimize import make_theta_optimizer
+from .optimize import SteppedOptimizerFn, ThetaResult, make_theta_optimizer
 from .problem import Problem, make_problem, sample_uniform
 from .programs import kept
-from .search import OptimizerFn, Start, search_start
+from .search import Start, search_start
 
 
 def plan(
@@ -102,17 +102,24 @@ def plan(
     mask0 = jnp.asarray(np.arange(capacity) < count)
     examples0 = jnp.asarray(buffer, dtype)
 
-    def build_optimizer() -> OptimizerFn:
+    full_step = jnp.asarray(1.0, dtype)
+
+    def build_optimizer() -> SteppedOptimizerFn:
         jitted = make_theta_optimizer(problem, iterations=settings.inner_iterations,
                                       learning_rate=settings.learning_rate,
                                       objective=settings.objective,
                                       temperature=settings.temperature)
-        return jitted.lower(theta, examples0, mask0).compile()
+        compiled: SteppedOptimizerFn = jitted.lower(theta, examples0, mask0, full_step).compile()
+        return compiled
 
     # Compiled once per process for a mission and these settings (see ``programs``).
     key = ("optimizer", settings.inner_iterations, settings.learning_rate, settings.objective,
            settings.temperature, capacity, str(dtype))
-    optimizer = kept(problem, key, build_optimizer)
+    stepped = kept(problem, key, build_optimizer)
+
+    def optimizer(start: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
+        return stepped(start, examples, mask, full_step)
+
     falsifier = falsifier_for(problem, settings.falsify_settings(), theta)
     compile_seconds = time.perf_counter() - compile_start
     # The global search picks the starting design (by default only if the initial design's
@@ -138,12 +145,12 @@ def plan(
         if r == 1 and first_result is not None:  # the search already optimised round 1
             result = first_result
         else:
-            result = optimizer(theta, examples, mask)
+            result = optimise_round(stepped, theta, examples, mask)
         if single:
             # One round, optimised to convergence: warm-started passes until the loss stops
             # improving, at most max_rounds of them (the most any cg run spends).
             for _ in range(settings.max_rounds - 1):
-                again = optimizer(result.theta, examples, mask)
+                again = optimise_round(stepped, result.theta, examples, mask)
                 gain = float(result.loss) - float(again.loss)
                 result = again if gain > 0 else result
                 if gain < 1e-3 * max(1.0, abs(float(result.loss))):
@@ -236,6 +243,35 @@ def plan(
         cost=cost_terms(problem, theta),
         search=begin.report,
     )
+
+
+#: The step scales a round retries at, in turn, while its optimisation has not improved on
+#: its start by more than ``RETRY_GAIN`` of the start's loss (1 is the learning rate as given).
+RETRY_STEPS = (0.2, 0.04)
+RETRY_GAIN = 1e-3
+
+
+def optimise_round(stepped: SteppedOptimizerFn, theta: Theta, examples: jax.Array,
+                   mask: jax.Array) -> ThetaResult:
+    """A round's optimisation from ``theta``: the compiled optimiser at the full step, and, if
+    that did not lower the example loss, again at the smaller steps of ``RETRY_STEPS`` (the
+    lowest loss kept).
+
+    A warm start is why: a fresh Adam's first steps are about the learning rate in every
+    coordinate, which throws a converged design out of its basin; on mission 1 the late
+    rounds then ended where they began (the best iterate was the start itself), and 3 of 50
+    seeds ran out of rounds a few hundredths short of robust. A fifth of the step improved
+    all three (the paper's L-BFGS-B has a line search for the same reason).
+    """
+    result = stepped(theta, examples, mask, jnp.asarray(1.0, examples.dtype))
+    start_loss = float(result.losses[0])  # the first iterate is theta itself
+    for scale in RETRY_STEPS:
+        if not start_loss - float(result.loss) <= RETRY_GAIN * abs(start_loss):
+            break
+        again = stepped(theta, examples, mask, jnp.asarray(scale, examples.dtype))
+        if float(again.loss) < float(result.loss):
+            result = again
+    return result
 
 
 def problem_for(mission: Mission, settings: PlannerSettings) -> Problem:

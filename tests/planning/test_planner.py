@@ -124,3 +124,44 @@ def test_settings_precedence_and_validation(mission):
         settings_for(mission, {"method": "bogus"})
     with pytest.raises(SpecError, match="at least 1"):
         settings_for(mission, {"inner_iterations": 0})
+
+
+def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list[float]):
+    """A stand-in compiled optimiser: at each step scale, (start loss, best loss)."""
+    from stlcg_cli.planning.optimize import ThetaResult
+
+    def stepped(theta, examples, mask, step):
+        scale = round(float(step), 6)
+        calls.append(scale)
+        start, best = losses_by_scale[scale]
+        return ThetaResult({"u": theta["u"] + scale}, jnp.asarray(best), jnp.asarray([start, best]))
+
+    return stepped
+
+
+def test_a_round_that_ends_where_it_began_retries_at_smaller_steps():
+    from stlcg_cli.planning.planner import RETRY_STEPS, optimise_round
+
+    calls: list[float] = []
+    # the full step never beats the start (0.09), a fifth of it does
+    stepped = _stepped_fake({1.0: (0.09, 0.09), 0.2: (0.09, 0.07), 0.04: (0.09, 0.08)}, calls)
+    result = optimise_round(stepped, {"u": jnp.zeros(2)}, jnp.zeros((1, 1)), jnp.ones(1, bool))
+    assert calls == [1.0, RETRY_STEPS[0]]  # stopped once a retry improved
+    assert float(result.loss) == 0.07
+    np.testing.assert_allclose(result.theta["u"], 0.2)
+
+
+def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss():
+    from stlcg_cli.planning.planner import optimise_round
+
+    calls: list[float] = []
+    stepped = _stepped_fake({1.0: (0.09, 0.05)}, calls)
+    optimise_round(stepped, {"u": jnp.zeros(2)}, jnp.zeros((1, 1)), jnp.ones(1, bool))
+    assert calls == [1.0]
+    calls.clear()
+    # no step improves: every retry runs, and the lowest loss (the start's) is kept
+    stepped = _stepped_fake({1.0: (0.09, 0.09), 0.2: (0.09, 0.0899999), 0.04: (0.09, 0.095)},
+                            calls)
+    result = optimise_round(stepped, {"u": jnp.zeros(2)}, jnp.zeros((1, 1)), jnp.ones(1, bool))
+    assert calls == [1.0, 0.2, 0.04]
+    assert float(result.loss) == pytest.approx(0.0899999)

@@ -252,7 +252,11 @@ def test_search_settings_from_mission_and_validation():
 
 def test_one_start_without_continuation_scores_the_local_optimum_only(moat):
     problem = make_problem(moat, 50.0)
-    optimizer = make_theta_optimizer(problem, iterations=50, learning_rate=0.05)
+    stepped = make_theta_optimizer(problem, iterations=50, learning_rate=0.05)
+
+    def optimizer(theta, examples, mask):
+        return stepped(theta, examples, mask, jnp.asarray(1.0))
+
     theta0 = initial_theta(moat, jnp.float64)
     examples = jnp.asarray([[0.0, 0.0], [0.03, 0.0]])
     mask = jnp.asarray([True, True])
