@@ -49,6 +49,7 @@ def main() -> None:
     from stlcg_cli.planning import planner
     from stlcg_cli.planning.falsify import Falsifier
     from stlcg_cli.planning.optimize import make_theta_optimizer
+    from stlcg_cli.planning.planner import optimise_round
     from stlcg_cli.planning.problem import make_problem, sample_uniform
     from stlcg_cli.planning.search import search_start
     tick("import stlcg_cli planning")
@@ -72,8 +73,12 @@ def main() -> None:
     ex = jnp.asarray(buf)
     lowered = opt.lower(theta, ex, mask, jnp.asarray(1.0))
     tick("optimizer: trace + lower")
-    opt = lowered.compile()
+    stepped = lowered.compile()
     tick("optimizer: XLA compile")
+
+    def opt(th, examples, m):
+        return stepped(th, examples, m, jnp.asarray(1.0))
+
     fal = Falsifier(problem, settings.falsify_settings())
     d = problem.chi.size
     lowered_f = fal._search.lower(theta, jnp.zeros((fal.settings.budget, d)), jnp.zeros((d,)))
@@ -86,7 +91,7 @@ def main() -> None:
     for r in range(1, settings.max_rounds + 1):
         if r > 1 or result is None:
             mask = jnp.asarray(np.arange(cap) < count)
-            result = opt(theta, jnp.asarray(buf), mask)
+            result = optimise_round(stepped, theta, jnp.asarray(buf), mask)
             jax.block_until_ready(result)
             tick(f"round {r}: optimise ({count} examples)")
         theta = result.theta
