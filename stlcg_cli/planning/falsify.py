@@ -18,6 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from .._lowerings import compile_kept, register_output
 from ..mission.spaces import Theta
 from .problem import Problem, corners, latin_hypercube
 
@@ -99,6 +100,9 @@ class _Found(NamedTuple):
     chis: jax.Array  # (n_c, d) and where it occurs
     steps: jax.Array  # (n_c,) the time step of that margin
     nominal_margins: jax.Array  # (n_c,) the margins at the nominal chi
+
+
+register_output(_Found, "stlplan.Found")  # a kept lowering returns it (see ``_lowerings``)
 
 
 #: The local searches' scan carry: (z, Adam state, best chi and best values per objective).
@@ -212,13 +216,13 @@ class Falsifier:
         self._jitted = jax.jit(search)
         self._search: Callable[[Theta, jax.Array, jax.Array], _Found] = self._jitted
 
-    def warm_up(self, theta: Theta) -> None:
-        """Compile the search now, without running it (timings separate the two)."""
+    def warm_up(self, theta: Theta, identity: str | None = None) -> None:
+        """Compile the search now, without running it (timings separate the two); with an
+        ``identity``, its lowering is kept between processes (``_lowerings.compile_kept``)."""
         dtype = next(iter(theta.values())).dtype
         d = self.problem.chi.size
-        self._search = self._jitted.lower(
-            theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype)
-        ).compile()
+        args = (theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype))
+        self._search = compile_kept(self._jitted, args, identity)
 
     def candidates(self, rng: np.random.Generator, extra: np.ndarray | None = None) -> np.ndarray:
         """The sampled chi: corners (all, or a random subset), nominal, a Latin hypercube."""

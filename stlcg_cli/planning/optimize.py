@@ -13,6 +13,7 @@ import jax
 import jax.numpy as jnp
 import optax
 
+from .._lowerings import register_output
 from ..mission.spaces import Theta
 from .problem import Problem
 
@@ -23,6 +24,9 @@ class ThetaResult(NamedTuple):
     theta: Theta  # the best iterate (lowest loss) seen
     loss: jax.Array  # its loss
     losses: jax.Array  # the loss at every iteration
+
+
+register_output(ThetaResult, "stlplan.ThetaResult")  # kept lowerings return it (``_lowerings``)
 
 
 #: A compiled (theta0, examples, mask, step) -> ThetaResult (see ``make_theta_optimizer``).

@@ -31,6 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._lowerings import compile_kept, mission_identity
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
@@ -109,7 +110,10 @@ def plan(
                                       learning_rate=settings.learning_rate,
                                       objective=settings.objective,
                                       temperature=settings.temperature)
-        compiled: SteppedOptimizerFn = jitted.lower(theta, examples0, mask0, full_step).compile()
+        identity = mission_identity(mission, "optimizer", settings.smoothing,
+                                    settings.constraint_weight, key)
+        compiled: SteppedOptimizerFn = compile_kept(jitted, (theta, examples0, mask0, full_step),
+                                                    identity)
         return compiled
 
     # Compiled once per process for a mission and these settings (see ``programs``).
@@ -285,12 +289,15 @@ def problem_for(mission: Mission, settings: PlannerSettings) -> Problem:
 def falsifier_for(problem: Problem, settings: FalsifySettings, theta: Theta) -> Falsifier:
     """The compiled adversary for ``problem`` and ``settings`` (kept for the process: the
     planner's rounds and a judge with the same settings share it)."""
+    dtype = str(next(iter(theta.values())).dtype)
+
     def build() -> Falsifier:
         falsifier = Falsifier(problem, settings)
-        falsifier.warm_up(theta)
+        falsifier.warm_up(theta, mission_identity(
+            problem.mission, "falsifier", problem.smoothing, problem.constraint_weight,
+            settings, dtype))
         return falsifier
 
-    dtype = str(next(iter(theta.values())).dtype)
     return kept(problem, ("falsifier", settings, dtype), build)
 
 

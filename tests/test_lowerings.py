@@ -1,0 +1,100 @@
+"""compile_kept: a lowering kept between processes gives the same program, is found only
+under the same key, and a damaged file is traced again."""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from jax import export
+
+from stlcg_cli import _lowerings
+from stlcg_cli.mission.loader import parse_mission
+from stlcg_cli.planning.optimize import ThetaResult
+from tests.helpers import SMALL
+
+
+def _program():
+    def f(theta, x):
+        y = jnp.sum(theta["a"] * x) + theta["b"]
+        return ThetaResult({"a": theta["a"] * 2}, y, jnp.cumsum(x))
+
+    return jax.jit(f)
+
+
+ARGS = ({"a": jnp.arange(3.0), "b": jnp.asarray(1.5)}, jnp.asarray([1.0, 2.0, 4.0]))
+
+
+@pytest.fixture
+def kept_dir(tmp_path, monkeypatch):
+    monkeypatch.setattr(_lowerings, "trace_dir", lambda: tmp_path / "lowerings")
+    return tmp_path / "lowerings"
+
+
+def _same(a: ThetaResult, b: ThetaResult) -> None:
+    np.testing.assert_array_equal(a.theta["a"], b.theta["a"])
+    np.testing.assert_array_equal(a.loss, b.loss)
+    np.testing.assert_array_equal(a.losses, b.losses)
+
+
+def test_a_kept_lowering_is_written_then_used_without_tracing(kept_dir, monkeypatch):
+    direct = _program().lower(*ARGS).compile()(*ARGS)
+    first = _lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS)
+    files = list(kept_dir.iterdir())
+    assert len(files) == 1 and files[0].suffix == ".jaxexport"
+    _same(first, direct)
+
+    def no_trace(*args, **kwargs):
+        raise AssertionError("traced although a kept lowering exists")
+
+    monkeypatch.setattr(export, "export", no_trace)
+    second = _lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS)
+    _same(second, direct)
+    # another identity or other shapes are another key: traced (and refused here)
+    with pytest.raises(AssertionError, match="traced"):
+        _lowerings.compile_kept(_program(), ARGS, "id-2")
+    with pytest.raises(AssertionError, match="traced"):
+        _lowerings.compile_kept(_program(), (ARGS[0], jnp.asarray([1.0, 2.0, 4.0, 8.0])),
+                                "id-1")
+
+
+def test_a_damaged_file_is_traced_again_and_replaced(kept_dir):
+    _lowerings.compile_kept(_program(), ARGS, "id-1")
+    (path,) = kept_dir.iterdir()
+    path.write_bytes(b"not a lowering")
+    again = _lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS)
+    _same(again, _program()(*ARGS))
+    assert path.read_bytes() != b"not a lowering"
+
+
+def test_without_an_identity_or_a_cache_nothing_is_kept(kept_dir, monkeypatch):
+    _lowerings.compile_kept(_program(), ARGS, None)
+    assert not kept_dir.exists()
+    monkeypatch.setattr(_lowerings, "trace_dir", lambda: None)
+    _same(_lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS), _program()(*ARGS))
+    assert not kept_dir.exists()
+
+
+def test_a_mission_is_named_by_its_text_and_settings_only_with_built_in_dynamics():
+    mission = parse_mission(SMALL, "small.yaml")
+    one = _lowerings.mission_identity(mission, "optimizer", 1000.0)
+    assert one == _lowerings.mission_identity(mission, "optimizer", 1000.0)
+    assert one != _lowerings.mission_identity(mission, "optimizer", 100.0)
+    edited = parse_mission(SMALL.replace("horizon:", "# edited\nhorizon:", 1), "small.yaml")
+    assert _lowerings.mission_identity(edited, "optimizer", 1000.0) not in (None, one)
+    from dataclasses import replace
+
+    assert _lowerings.mission_identity(replace(mission, text=""), "optimizer") is None
+
+    def plugin_step(params, dt):  # a dynamics model from outside the package
+        raise NotImplementedError
+
+    plugin_step.__module__ = "someone_elses.dynamics"
+    foreign = replace(mission, model=replace(mission.model, discretize=plugin_step))
+    assert _lowerings.mission_identity(foreign, "optimizer") is None
+
+
+def test_the_source_digest_names_the_package_source():
+    digest = _lowerings.source_digest()
+    assert len(digest) == 64 and digest == _lowerings.source_digest()
