@@ -23,6 +23,7 @@ import functools
 import hashlib
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -78,17 +79,24 @@ def register_output(cls: type, name: str) -> None:
         pass
 
 
-def _key(identity: str, args: tuple[Any, ...]) -> str:
-    from importlib.metadata import version
-
+def _signature(args: tuple[Any, ...]) -> str:
+    """The arguments' structure, shapes, dtypes and weak types."""
     import jax
 
     leaves, tree = jax.tree.flatten(args)
     shapes = [(tuple(x.shape), str(x.dtype), bool(getattr(x, "weak_type", False)))
               for x in leaves]
+    return repr((str(tree), shapes))
+
+
+def _key(identity: str, args: tuple[Any, ...], options: dict[str, Any] | None) -> str:
+    from importlib.metadata import version
+
+    import jax
+
     flags = [(name, str(getattr(jax.config, name, None))) for name in _FLAGS]
-    text = repr((identity, str(tree), shapes, source_digest(), jax.__version__,
-                 version("jaxlib"), jax.default_backend(), flags))
+    text = repr((identity, _signature(args), sorted((options or {}).items()), source_digest(),
+                 jax.__version__, version("jaxlib"), jax.default_backend(), flags))
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -99,16 +107,19 @@ def _serialisable() -> bool:
     return find_spec("flatbuffers") is not None
 
 
-def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None) -> Any:
+def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
+                 compiler_options: dict[str, Any] | None = None) -> Any:
     """``jitted.lower(*args).compile()``, with the lowering kept under ``identity`` between
-    processes (see the module docstring); the result is called as the compiled program."""
+    processes (see the module docstring); the result is called as the compiled program.
+    ``compiler_options`` must be the ones ``jitted`` was made with (they apply to the kept
+    lowering's compilation too)."""
     directory = trace_dir()
     if identity is None or directory is None or not _serialisable():
         return jitted.lower(*args).compile()
     import jax
     from jax import export
 
-    path = directory / (_key(identity, args) + _SUFFIX)
+    path = directory / (_key(identity, args, compiler_options) + _SUFFIX)
     exported = None
     if path.is_file():
         try:
@@ -118,7 +129,30 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None) -> An
     if exported is None:
         exported = export.export(jitted)(*args)
         _write_atomically(path, exported.serialize())
-    return jax.jit(exported.call).lower(*args).compile()
+    return jax.jit(exported.call, compiler_options=compiler_options).lower(*args).compile()
+
+
+class KeptOnce:
+    """``jit_once(fn)`` (a program run once or a few times, compiled at LLVM O0) whose
+    lowering is kept under ``identity``; compiled on the first call with each argument
+    signature."""
+
+    def __init__(self, fn: Callable[..., Any], identity: str | None) -> None:
+        from ._jax import jit_once
+
+        self._jitted = jit_once(fn)
+        self._identity = identity
+        self._compiled: dict[str, Any] = {}
+
+    def __call__(self, *args: Any) -> Any:
+        signature = _signature(args)
+        compiled = self._compiled.get(signature)
+        if compiled is None:
+            from ._jax import ONCE_OPTIONS
+
+            compiled = compile_kept(self._jitted, args, self._identity, ONCE_OPTIONS)
+            self._compiled[signature] = compiled
+        return compiled(*args)
 
 
 def _write_atomically(path: Path, data: bytes | bytearray) -> None:

@@ -98,3 +98,22 @@ def test_a_mission_is_named_by_its_text_and_settings_only_with_built_in_dynamics
 def test_the_source_digest_names_the_package_source():
     digest = _lowerings.source_digest()
     assert len(digest) == 64 and digest == _lowerings.source_digest()
+
+
+def test_kept_once_compiles_once_per_signature_and_keeps_the_lowering(kept_dir):
+    calls: list[int] = []
+
+    def f(x):
+        calls.append(0)  # runs while tracing only
+        return jnp.cumsum(x) * 2
+
+    program = _lowerings.KeptOnce(f, "once")
+    np.testing.assert_array_equal(program(jnp.arange(3.0)), [0.0, 2.0, 6.0])
+    np.testing.assert_array_equal(program(jnp.arange(3.0) + 1), [2.0, 6.0, 12.0])
+    assert len(calls) == 1 and len(list(kept_dir.iterdir())) == 1
+    np.testing.assert_array_equal(program(jnp.arange(4.0)), [0.0, 2.0, 6.0, 12.0])
+    assert len(calls) == 2 and len(list(kept_dir.iterdir())) == 2
+    # a new process (a new KeptOnce) finds both lowerings and traces nothing
+    again = _lowerings.KeptOnce(f, "once")
+    np.testing.assert_array_equal(again(jnp.arange(4.0)), [0.0, 2.0, 6.0, 12.0])
+    assert len(calls) == 2

@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import DTypeLike
 
-from .._jax import jit_once
+from .._lowerings import KeptOnce
 from ..dynamics.base import Step
 from ..stl import ast
 from ..stl.compile import compile_formula, compile_smooth_formula
@@ -114,7 +114,10 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         # one small compiled program, instead of tracing a matrix exponential into every
         # rollout (which costs seconds of XLA compile time per program).
         fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
-        constant = tuple(jit_once(model.linear, static_argnums=1)(fixed, dt))
+        linear = model.linear
+        built_in = (getattr(linear, "__module__", "") or "").startswith("stlcg_cli.")
+        constant = tuple(KeptOnce(lambda p: linear(p, dt),
+                                  f"linear {model.id} dt={dt!r}" if built_in else None)(fixed))
 
     def matrices(params: dict[str, jax.Array], dtype: DTypeLike) -> tuple[jax.Array, ...]:
         if constant is None:

@@ -7,7 +7,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import jit_once
+from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from .falsify import FalsifyResult
 from .problem import Problem
@@ -36,7 +36,9 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
         return jnp.concatenate([problem.effort(th, chi)[None], problem.quadratic(th, chi)])
 
     # one small program, not an eager rollout (dozens of one-op compiles)
-    report = kept(problem, ("cost-terms",), lambda: jit_once(terms_of))
+    report = kept(problem, ("cost-terms",), lambda: KeptOnce(
+        terms_of, mission_identity(problem.mission, "cost-terms", problem.smoothing,
+                                   problem.constraint_weight)))
     terms = report(theta, nominal)
     effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value

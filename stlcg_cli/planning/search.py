@@ -36,7 +36,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import jit_once
+from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from ._mip_seed import mip_seed
 from ._multistart import MultiStart as MultiStart
@@ -100,7 +100,10 @@ def search_start(
     gate_mask = jnp.arange(examples.shape[0]) == 0
     same = count == 1 and bool(np.asarray(mask)[0]) and bool(jnp.all(examples[0] == nominal))
     # a few calls per plan: compile time is what counts; kept for the process
-    score = kept(problem, ("gate-score",), lambda: jit_once(worst_example_fn(problem)))
+    score = kept(problem, ("gate-score",), lambda: KeptOnce(
+        worst_example_fn(problem),
+        mission_identity(problem.mission, "gate-score", problem.smoothing,
+                         problem.constraint_weight)))
     local = optimizer(theta0, gate_examples, gate_mask)
     local_nominal = finite_or_minus_inf(score(local.theta, gate_examples, gate_mask))
     gate[0] = local_nominal
