@@ -24,7 +24,9 @@ is still importable from here.
 from __future__ import annotations
 
 import math
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import jax
@@ -129,9 +131,17 @@ def plan(
     # The global search picks the starting design (by default only if the initial design's
     # local optimum, which round 1 would compute anyway, violates one of the first examples).
     search_begin = time.perf_counter()
-    begin = search_start(problem, settings.search_settings(), theta, examples0, mask0,
-                         optimizer, seed)
-    theta, first_result = begin.theta, begin.result
+    initial = theta
+    with ThreadPoolExecutor(1) as pool:
+        # Round 1 from the initial design, on the spare core while the search's gate runs:
+        # used if the search keeps the initial design (it computes the same thing).
+        ahead = (pool.submit(optimise_round, stepped, theta, examples0, mask0)
+                 if spare_core() else None)
+        begin = search_start(problem, settings.search_settings(), theta, examples0, mask0,
+                             optimizer, seed)
+        theta, first_result = begin.theta, begin.result
+        if first_result is None and theta is initial and ahead is not None:
+            first_result = ahead.result()
     search_seconds = time.perf_counter() - search_begin
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
@@ -146,7 +156,7 @@ def plan(
         round_start = time.perf_counter()
         mask = jnp.asarray(np.arange(capacity) < count)
         examples = jnp.asarray(buffer, dtype)
-        if r == 1 and first_result is not None:  # the search already optimised round 1
+        if r == 1 and first_result is not None:  # the search (or ``ahead``) optimised round 1
             result = first_result
         else:
             result = optimise_round(stepped, theta, examples, mask)
@@ -267,15 +277,31 @@ def optimise_round(stepped: SteppedOptimizerFn, theta: Theta, examples: jax.Arra
     seeds ran out of rounds a few hundredths short of robust. A fifth of the step improved
     all three (the paper's L-BFGS-B has a line search for the same reason).
     """
-    result = stepped(theta, examples, mask, jnp.asarray(1.0, examples.dtype))
-    start_loss = float(result.losses[0])  # the first iterate is theta itself
-    for scale in RETRY_STEPS:
-        if not start_loss - float(result.loss) <= RETRY_GAIN * abs(start_loss):
-            break
-        again = stepped(theta, examples, mask, jnp.asarray(scale, examples.dtype))
-        if float(again.loss) < float(result.loss):
-            result = again
+    def at(scale: float) -> ThetaResult:
+        return stepped(theta, examples, mask, jnp.asarray(scale, examples.dtype))
+
+    with ThreadPoolExecutor(1) as pool:
+        # the first retry runs on the spare core beside the full step (it is used only if
+        # the full step did not improve; the choice is the same as running them in turn)
+        first_retry = pool.submit(at, RETRY_STEPS[0]) if spare_core() else None
+        result = at(1.0)
+        start_loss = float(result.losses[0])  # the first iterate is theta itself
+        for i, scale in enumerate(RETRY_STEPS):
+            if not start_loss - float(result.loss) <= RETRY_GAIN * abs(start_loss):
+                break
+            again = first_retry.result() if i == 0 and first_retry is not None else at(scale)
+            if float(again.loss) < float(result.loss):
+                result = again
     return result
+
+
+def spare_core() -> bool:
+    """Whether this process may use a second CPU core for work it might not need."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    return cores >= 2
 
 
 def problem_for(mission: Mission, settings: PlannerSettings) -> Problem:

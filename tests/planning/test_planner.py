@@ -139,7 +139,14 @@ def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list
     return stepped
 
 
-def test_a_round_that_ends_where_it_began_retries_at_smaller_steps():
+@pytest.fixture
+def one_core(monkeypatch):
+    from stlcg_cli.planning import planner as planner_mod
+
+    monkeypatch.setattr(planner_mod, "spare_core", lambda: False)
+
+
+def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
     from stlcg_cli.planning.planner import RETRY_STEPS, optimise_round
 
     calls: list[float] = []
@@ -151,7 +158,7 @@ def test_a_round_that_ends_where_it_began_retries_at_smaller_steps():
     np.testing.assert_allclose(result.theta["u"], 0.2)
 
 
-def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss():
+def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss(one_core):
     from stlcg_cli.planning.planner import optimise_round
 
     calls: list[float] = []
@@ -165,3 +172,30 @@ def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss()
     result = optimise_round(stepped, {"u": jnp.zeros(2)}, jnp.zeros((1, 1)), jnp.ones(1, bool))
     assert calls == [1.0, 0.2, 0.04]
     assert float(result.loss) == pytest.approx(0.0899999)
+
+
+def test_work_ahead_on_the_spare_core_changes_nothing(mission, monkeypatch):
+    from stlcg_cli.planning import planner as planner_mod
+
+    settings = settings_for(mission, {"learning_rate": 0.05, **FAST_ADVERSARY})
+    results = []
+    for spare in (False, True):
+        monkeypatch.setattr(planner_mod, "spare_core", lambda spare=spare: spare)
+        results.append(plan(mission, settings, 1))
+    serial, ahead = results
+    for key in serial.theta:
+        np.testing.assert_array_equal(serial.theta[key], ahead.theta[key])
+    assert [h.worst_rho for h in serial.history] == [h.worst_rho for h in ahead.history]
+
+
+def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
+    from stlcg_cli.planning import planner as planner_mod
+
+    monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
+    for table, best in [({1.0: (0.09, 0.09), 0.2: (0.09, 0.07), 0.04: (0.09, 0.08)}, 0.07),
+                        ({1.0: (0.09, 0.05), 0.2: (0.09, 0.01), 0.04: (0.09, 0.0)}, 0.05)]:
+        calls: list[float] = []
+        result = planner_mod.optimise_round(_stepped_fake(table, calls), {"u": jnp.zeros(2)},
+                                            jnp.zeros((1, 1)), jnp.ones(1, bool))
+        assert float(result.loss) == best
+        assert sorted(calls) == [0.2, 1.0]  # the first retry ran ahead; the second never ran
