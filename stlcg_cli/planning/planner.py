@@ -121,12 +121,18 @@ def plan(
     # Compiled once per process for a mission and these settings (see ``programs``).
     key = ("optimizer", settings.inner_iterations, settings.learning_rate, settings.objective,
            settings.temperature, capacity, str(dtype))
-    stepped = kept(problem, key, build_optimizer)
+    with ThreadPoolExecutor(1) as pool:
+        # the falsifier compiles on the spare core while the optimiser compiles here (XLA
+        # releases the GIL; cold, these are the two longest compiles of a plan)
+        building = (pool.submit(falsifier_for, problem, settings.falsify_settings(), theta)
+                    if spare_core() else None)
+        stepped = kept(problem, key, build_optimizer)
+        falsifier = (building.result() if building is not None
+                     else falsifier_for(problem, settings.falsify_settings(), theta))
 
     def optimizer(start: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
         return stepped(start, examples, mask, full_step)
 
-    falsifier = falsifier_for(problem, settings.falsify_settings(), theta)
     compile_seconds = time.perf_counter() - compile_start
     # The global search picks the starting design (by default only if the initial design's
     # local optimum, which round 1 would compute anyway, violates one of the first examples).
