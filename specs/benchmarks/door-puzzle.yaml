@@ -57,7 +57,8 @@ cost:
   state_weights: {vx: 1.0e-4, vy: 1.0e-4}
   input_weights: {ux: 1.0e-4, uy: 1.0e-4}
 
-# The door puzzle is the hardest combinatorial problem of the suite: HiGHS needs about 75 s to
-# find a nominal plan that satisfies it (optimum 0.40), so the mixed-integer seed gets 120 s
-# here instead of the default 15 s.
-planner: {method: cg, smoothing: 100, mip_seed_time_limit: 120}
+# The door puzzle is the hardest combinatorial problem of the suite. With the tightened MILP
+# encoding HiGHS proves the nominal optimum in 10-14 s on most seeds and stops at the default
+# 15 s limit with a satisfying incumbent on the others (it needed about 75 s, and this file
+# gave it 120 s, with the older encoding); cg robustifies either.
+planner: {method: cg, smoothing: 100}
