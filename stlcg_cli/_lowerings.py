@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from .io import write_atomic
 
 if TYPE_CHECKING:
     from .mission.model import Mission
@@ -58,7 +58,7 @@ def mission_identity(mission: Mission, *parts: object) -> str | None:
     return hashlib.sha256("\0".join([mission.text, *map(repr, parts)]).encode()).hexdigest()
 
 
-def trace_dir() -> Path | None:
+def lowerings_dir() -> Path | None:
     """The folder of kept lowerings: ``lowerings/`` beside the persistent compilation cache, or
     None when the process has none."""
     import jax
@@ -113,7 +113,7 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
     processes (see the module docstring); the result is called as the compiled program.
     ``compiler_options`` must be the ones ``jitted`` was made with (they apply to the kept
     lowering's compilation too)."""
-    directory = trace_dir()
+    directory = lowerings_dir()
     if identity is None or directory is None or not _serialisable():
         return jitted.lower(*args).compile()
     import jax
@@ -128,7 +128,11 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
             exported = None
     if exported is None:
         exported = export.export(jitted)(*args)
-        _write_atomically(path, exported.serialize())
+        try:  # a cache: a folder that cannot be written only costs the next process a trace
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_atomic(path, exported.serialize())
+        except OSError:
+            pass
     return jax.jit(exported.call, compiler_options=compiler_options).lower(*args).compile()
 
 
@@ -153,20 +157,3 @@ class KeptOnce:
             compiled = compile_kept(self._jitted, args, self._identity, ONCE_OPTIONS)
             self._compiled[signature] = compiled
         return compiled(*args)
-
-
-def _write_atomically(path: Path, data: bytes | bytearray) -> None:
-    """Write ``data`` to ``path`` by a temporary file and a rename; give up silently (it is
-    a cache) if the folder cannot be written."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, temp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=_SUFFIX)
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                handle.write(data)
-            os.replace(temp, path)
-        except BaseException:
-            Path(temp).unlink(missing_ok=True)
-            raise
-    except OSError:
-        return

@@ -99,17 +99,19 @@ def _same_file(a: Path, b: Path) -> bool:
     return a.resolve() == b.resolve()
 
 
-def write_atomic(path: str | Path, data: str) -> None:
-    """Write text to ``path`` via a temporary file in the same folder and a rename.
+def write_atomic(path: str | Path, data: str | bytes | bytearray) -> None:
+    """Write text (UTF-8) or bytes to ``path`` via a temporary file in the same folder and a
+    rename.
 
     A crash or Ctrl-C leaves either the old file or the new one, never half of one.
     """
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
+    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(data)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(raw)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)

@@ -28,7 +28,7 @@ ARGS = ({"a": jnp.arange(3.0), "b": jnp.asarray(1.5)}, jnp.asarray([1.0, 2.0, 4.
 
 @pytest.fixture
 def kept_dir(tmp_path, monkeypatch):
-    monkeypatch.setattr(_lowerings, "trace_dir", lambda: tmp_path / "lowerings")
+    monkeypatch.setattr(_lowerings, "lowerings_dir", lambda: tmp_path / "lowerings")
     return tmp_path / "lowerings"
 
 
@@ -71,7 +71,7 @@ def test_a_damaged_file_is_traced_again_and_replaced(kept_dir):
 def test_without_an_identity_or_a_cache_nothing_is_kept(kept_dir, monkeypatch):
     _lowerings.compile_kept(_program(), ARGS, None)
     assert not kept_dir.exists()
-    monkeypatch.setattr(_lowerings, "trace_dir", lambda: None)
+    monkeypatch.setattr(_lowerings, "lowerings_dir", lambda: None)
     _same(_lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS), _program()(*ARGS))
     assert not kept_dir.exists()
 
