@@ -9,7 +9,10 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    import jax
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -25,6 +28,20 @@ def jit_once(fn: F, **kwargs: Any) -> F:
     import jax
 
     return jax.jit(fn, compiler_options=ONCE_OPTIONS, **kwargs)  # type: ignore[return-value]
+
+
+def put(value: Any, dtype: Any = None) -> jax.Array:
+    """A host value (NumPy array, list, scalar) as a JAX array on the default device.
+
+    ``jnp.asarray`` of a NumPy array compiles and runs a copy program; a cold plan spent
+    seconds of its critical path on such one-operation compiles, ``device_put`` compiles
+    nothing. The dtype is canonicalised as ``jnp.asarray`` does (float64 becomes float32
+    without x64); the array is never weakly typed.
+    """
+    import jax
+    import numpy as np
+
+    return jax.device_put(np.asarray(value, dtype))
 
 
 def cache_dir() -> Path:

@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import DTypeLike
 
+from .._jax import put
 from .._lowerings import KeptOnce
 from ..dynamics.base import Step
 from ..stl import ast
@@ -113,7 +114,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         # Parameters outside chi are constants: compute the exact discretisation once, in
         # one small compiled program, instead of tracing a matrix exponential into every
         # rollout (which costs seconds of XLA compile time per program).
-        fixed = {k: jnp.asarray(v) for k, v in mission.params.items()}
+        fixed = {k: put(v) for k, v in mission.params.items()}
         linear = model.linear
         built_in = (getattr(linear, "__module__", "") or "").startswith("stlcg_cli.")
         constant = tuple(KeptOnce(lambda p: linear(p, dt),
@@ -279,7 +280,7 @@ def robustness_fn(
 
 def initial_theta(mission: Mission, dtype: DTypeLike | None = None) -> Theta:
     """The mission's initial design as JAX arrays."""
-    return {k: jnp.asarray(v, dtype) for k, v in design_space(mission).init.items()}
+    return {k: put(v, dtype) for k, v in design_space(mission).init.items()}
 
 
 def simulate(

@@ -7,6 +7,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import put
 from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from .falsify import FalsifyResult
@@ -30,7 +31,7 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     weighted ``effort_cost``, ``state_cost``, ``input_cost``, ``terminal_cost`` and their
     ``total`` (J without the robustness term)."""
     dtype = next(iter(theta.values())).dtype
-    nominal = jnp.asarray(problem.chi.nominal, dtype)
+    nominal = put(problem.chi.nominal, dtype)
 
     def terms_of(th: Theta, chi: jax.Array) -> jax.Array:
         return jnp.concatenate([problem.effort(th, chi)[None], problem.quadratic(th, chi)])

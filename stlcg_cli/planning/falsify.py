@@ -18,6 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from .._jax import put
 from .._lowerings import compile_kept, register_output
 from ..mission.spaces import Theta
 from .problem import Problem, corners, latin_hypercube
@@ -119,8 +120,9 @@ class Falsifier:
                                constraint_restarts=1)
         self.problem = problem
         self.settings = settings
-        lower, upper = problem.chi_lower, problem.chi_upper
-        width = upper - lower
+        # the box in NumPy, put on the device once (no one-operation compiles)
+        lower_np, upper_np = problem.chi.lower, problem.chi.upper
+        width_np = upper_np - lower_np
         n_c = len(problem.constraint_names)
         exact = jax.vmap(problem.values_exact, in_axes=(None, 0))  # (B, 1 + n_c)
 
@@ -138,13 +140,14 @@ class Falsifier:
         goal = np.concatenate([np.zeros(restarts, int),
                                np.repeat(np.arange(1, n_c + 1), per_constraint)])
         self._starts = len(goal)
-        goal_j = jnp.asarray(goal)
+        goal_j = put(goal)
 
         def nan_low(v: jax.Array) -> jax.Array:
             return jnp.where(jnp.isnan(v), -jnp.inf, v)
 
         # the box as rows, to broadcast against batches of chi (S, d)
-        lower_row, width_row, wide_row = lower[None], width[None], (width > 0)[None]
+        lower_row, width_row, wide_row = (put(lower_np[None]), put(width_np[None]),
+                                          put((width_np > 0)[None]))
 
         def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
             z0 = jnp.where(wide_row, (starts - lower_row) / jnp.where(wide_row, width_row, 1.0),
@@ -244,8 +247,8 @@ class Falsifier:
         start = time.perf_counter()
         s = self.settings
         dtype = next(iter(theta.values())).dtype
-        cands = jnp.asarray(self.candidates(rng, extra), dtype)
-        nominal = jnp.asarray(self.problem.chi.nominal, dtype)
+        cands = put(self.candidates(rng, extra), dtype)
+        nominal = put(self.problem.chi.nominal, dtype)
         found = self._search(theta, cands, nominal)
         return FalsifyResult(
             chi=np.asarray(found.chi),

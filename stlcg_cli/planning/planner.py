@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import put
 from .._lowerings import compile_kept, mission_identity
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
@@ -102,10 +103,10 @@ def plan(
     counterexample = np.zeros(capacity, bool)
 
     compile_start = time.perf_counter()
-    mask0 = jnp.asarray(np.arange(capacity) < count)
-    examples0 = jnp.asarray(buffer, dtype)
+    mask0 = put(np.arange(capacity) < count)
+    examples0 = put(buffer, dtype)
 
-    full_step = jnp.asarray(1.0, dtype)
+    full_step = put(1.0, dtype)
 
     def build_optimizer() -> SteppedOptimizerFn:
         jitted = make_theta_optimizer(problem, iterations=settings.inner_iterations,
@@ -121,24 +122,24 @@ def plan(
     # Compiled once per process for a mission and these settings (see ``programs``).
     key = ("optimizer", settings.inner_iterations, settings.learning_rate, settings.objective,
            settings.temperature, capacity, str(dtype))
-    with ThreadPoolExecutor(1) as pool:
-        # the falsifier compiles on the spare core while the optimiser compiles here (XLA
-        # releases the GIL; cold, these are the two longest compiles of a plan)
+    with ThreadPoolExecutor(2) as pool:
+        # The falsifier compiles on the spare core while the optimiser compiles here (XLA
+        # releases the GIL; cold, these are the two longest compiles of a plan), and goes on
+        # compiling while the search and round 1 run: the first falsifier call comes after
+        # round 1's optimisation.
         building = (pool.submit(falsifier_for, problem, settings.falsify_settings(), theta)
                     if spare_core() else None)
         stepped = kept(problem, key, build_optimizer)
-        falsifier = (building.result() if building is not None
-                     else falsifier_for(problem, settings.falsify_settings(), theta))
 
-    def optimizer(start: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
-        return stepped(start, examples, mask, full_step)
+        def optimizer(start: Theta, examples: jax.Array, mask: jax.Array) -> ThetaResult:
+            return stepped(start, examples, mask, full_step)
 
-    compile_seconds = time.perf_counter() - compile_start
-    # The global search picks the starting design (by default only if the initial design's
-    # local optimum, which round 1 would compute anyway, violates one of the first examples).
-    search_begin = time.perf_counter()
-    initial = theta
-    with ThreadPoolExecutor(1) as pool:
+        compile_seconds = time.perf_counter() - compile_start
+        # The global search picks the starting design (by default only if the initial
+        # design's local optimum, which round 1 would compute anyway, violates one of the
+        # first examples).
+        search_begin = time.perf_counter()
+        initial = theta
         # Round 1 from the initial design, on the spare core while the search's gate runs:
         # used if the search keeps the initial design (it computes the same thing).
         ahead = (pool.submit(optimise_round, stepped, theta, examples0, mask0)
@@ -148,7 +149,11 @@ def plan(
         theta, first_result = begin.theta, begin.result
         if first_result is None and theta is initial and ahead is not None:
             first_result = ahead.result()
-    search_seconds = time.perf_counter() - search_begin
+        search_seconds = time.perf_counter() - search_begin
+        waiting = time.perf_counter()
+        falsifier = (building.result() if building is not None
+                     else falsifier_for(problem, settings.falsify_settings(), theta))
+        compile_seconds += time.perf_counter() - waiting
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
     second_chance = max(2, rounds // 2) if not single and rounds >= 3 else rounds + 1
@@ -160,8 +165,8 @@ def plan(
     worst: FalsifyResult | None = None
     for r in range(1, rounds + 1):
         round_start = time.perf_counter()
-        mask = jnp.asarray(np.arange(capacity) < count)
-        examples = jnp.asarray(buffer, dtype)
+        mask = put(np.arange(capacity) < count)
+        examples = put(buffer, dtype)
         if r == 1 and first_result is not None:  # the search (or ``ahead``) optimised round 1
             result = first_result
         else:
@@ -212,7 +217,7 @@ def plan(
             # paper's missions converge over up to 10 rounds) is left alone.
             retry = search_start(
                 problem, replace(settings, search="always").search_settings(), theta,
-                jnp.asarray(buffer, dtype), jnp.asarray(np.arange(capacity) < count),
+                put(buffer, dtype), put(np.arange(capacity) < count),
                 optimizer, seed)
             begin = Start(begin.theta, begin.result, replace(
                 retry.report, reason=f"after round {r} (not robust yet): {retry.report.reason}"))
@@ -284,14 +289,14 @@ def optimise_round(stepped: SteppedOptimizerFn, theta: Theta, examples: jax.Arra
     all three (the paper's L-BFGS-B has a line search for the same reason).
     """
     def at(scale: float) -> ThetaResult:
-        return stepped(theta, examples, mask, jnp.asarray(scale, examples.dtype))
+        return stepped(theta, examples, mask, put(scale, examples.dtype))
 
     with ThreadPoolExecutor(1) as pool:
         # the first retry runs on the spare core beside the full step (it is used only if
         # the full step did not improve; the choice is the same as running them in turn)
         first_retry = pool.submit(at, RETRY_STEPS[0]) if spare_core() else None
         result = at(1.0)
-        start_loss = float(result.losses[0])  # the first iterate is theta itself
+        start_loss = float(np.asarray(result.losses)[0])  # the first iterate is theta itself
         for i, scale in enumerate(RETRY_STEPS):
             if not start_loss - float(result.loss) <= RETRY_GAIN * abs(start_loss):
                 break

@@ -9,6 +9,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import put
 from ..mission.constraints import constraint_traces_fn, margins, quadratic_terms
 from ..mission.model import Mission
 from ..mission.simulate import (
@@ -74,16 +75,16 @@ class Problem:
 
     @property
     def chi_lower(self) -> jax.Array:
-        return jnp.asarray(self.chi.lower)
+        return put(self.chi.lower)
 
     @property
     def chi_upper(self) -> jax.Array:
-        return jnp.asarray(self.chi.upper)
+        return put(self.chi.upper)
 
     def theta_bounds(self) -> tuple[Theta, Theta]:
         return (
-            {k: jnp.asarray(v) for k, v in self.design.lower.items()},
-            {k: jnp.asarray(v) for k, v in self.design.upper.items()},
+            {k: put(v) for k, v in self.design.lower.items()},
+            {k: put(v) for k, v in self.design.upper.items()},
         )
 
 

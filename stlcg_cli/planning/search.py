@@ -36,6 +36,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import put
 from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from ._mip_seed import mip_seed
@@ -95,10 +96,14 @@ def search_start(
                                           "design", [StartScore(0, "local", math.nan)], 0))
     # The gate: the initial design's local optimum for the nominal chi alone (the same
     # compiled optimiser, the nominal chi in slot 0 and a one-hot mask).
-    nominal = jnp.asarray(problem.chi.nominal, examples.dtype)
-    gate_examples = examples.at[0].set(nominal)
-    gate_mask = jnp.arange(examples.shape[0]) == 0
-    same = count == 1 and bool(np.asarray(mask)[0]) and bool(jnp.all(examples[0] == nominal))
+    # (in NumPy: eager JAX operations here compiled one-operation programs on a cold
+    # plan's critical path)
+    rows = np.array(examples)
+    nominal = np.asarray(problem.chi.nominal, rows.dtype)
+    same = count == 1 and bool(np.asarray(mask)[0]) and bool(np.all(rows[0] == nominal))
+    rows[0] = nominal
+    gate_examples = put(rows)
+    gate_mask = put(np.arange(rows.shape[0]) == 0)
     # a few calls per plan: compile time is what counts; kept for the process
     score = kept(problem, ("gate-score",), lambda: KeptOnce(
         worst_example_fn(problem),
