@@ -141,9 +141,11 @@ def plan(
         search_begin = time.perf_counter()
         initial = theta
         # Round 1 from the initial design, on the spare core while the search's gate runs:
-        # used if the search keeps the initial design (it computes the same thing).
-        ahead = (pool.submit(optimise_round, stepped, theta, examples0, mask0)
-                 if spare_core() else None)
+        # used if the search keeps the initial design (it computes the same thing). The gate
+        # holds the other core, so no retry runs ahead (the first round's start is the
+        # initial design, which its full step improves on: on mission 1, 11.8 -> 1.5).
+        ahead = (pool.submit(optimise_round, stepped, theta, examples0, mask0,
+                             speculate=False) if spare_core() else None)
         begin = search_start(problem, settings.search_settings(), theta, examples0, mask0,
                              optimizer, seed)
         theta, first_result = begin.theta, begin.result
@@ -277,10 +279,11 @@ RETRY_GAIN = 1e-3
 
 
 def optimise_round(stepped: SteppedOptimizerFn, theta: Theta, examples: jax.Array,
-                   mask: jax.Array) -> ThetaResult:
+                   mask: jax.Array, *, speculate: bool = True) -> ThetaResult:
     """A round's optimisation from ``theta``: the compiled optimiser at the full step, and, if
     that did not lower the example loss, again at the smaller steps of ``RETRY_STEPS`` (the
-    lowest loss kept).
+    lowest loss kept). ``speculate``: run the first retry on the spare core beside the full
+    step (False where that core is taken).
 
     A warm start is why: a fresh Adam's first steps are about the learning rate in every
     coordinate, which throws a converged design out of its basin; on mission 1 the late
@@ -294,7 +297,7 @@ def optimise_round(stepped: SteppedOptimizerFn, theta: Theta, examples: jax.Arra
     with ThreadPoolExecutor(1) as pool:
         # the first retry runs on the spare core beside the full step (it is used only if
         # the full step did not improve; the choice is the same as running them in turn)
-        first_retry = pool.submit(at, RETRY_STEPS[0]) if spare_core() else None
+        first_retry = pool.submit(at, RETRY_STEPS[0]) if speculate and spare_core() else None
         result = at(1.0)
         start_loss = float(np.asarray(result.losses)[0])  # the first iterate is theta itself
         for i, scale in enumerate(RETRY_STEPS):

@@ -199,3 +199,16 @@ def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
                                             jnp.zeros((1, 1)), jnp.ones(1, bool))
         assert float(result.loss) == best
         assert sorted(calls) == [0.2, 1.0]  # the first retry ran ahead; the second never ran
+
+
+def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypatch):
+    from stlcg_cli.planning import planner as planner_mod
+
+    monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
+    for table, expected in [({1.0: (0.09, 0.05), 0.2: (0.09, 0.01)}, [1.0]),
+                            ({1.0: (0.09, 0.09), 0.2: (0.09, 0.07), 0.04: (0.09, 0.08)},
+                             [1.0, 0.2])]:  # 0.2 improved, so 0.04 never ran
+        calls: list[float] = []
+        planner_mod.optimise_round(_stepped_fake(table, calls), {"u": jnp.zeros(2)},
+                                   jnp.zeros((1, 1)), jnp.ones(1, bool), speculate=False)
+        assert calls == expected
