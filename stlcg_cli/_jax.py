@@ -6,6 +6,7 @@ once per process; library callers keep JAX's defaults unless they call it themse
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -21,6 +22,29 @@ F = TypeVar("F", bound=Callable[..., Any])
 #: LLVM's optimisation level 0 roughly halves their compile time, which is all a user waits
 #: for, and costs little at run time. The planner's long-running loops keep the default.
 ONCE_OPTIONS: dict[str, Any] = {"xla_backend_optimization_level": 0}
+
+
+#: XLA options for the planner's long-running loops (the theta optimiser, the falsifier, the
+#: multi-start batch) on the CPU: XLA:CPU's classic loop emitters instead of its MLIR fusion
+#: emitters. Mission 1's optimiser then compiles in 1.30 s instead of 1.94 s (CPU time 2.2 s
+#: instead of 3.5 s) and its 500 steps run in 0.48 s instead of 0.53 s; the falsifier compiles
+#: in 1.28 s instead of 1.74 s and runs in 0.088 s instead of 0.098 s (one process each, same
+#: machine). Results agree to rounding (the two emitters' exp and log differ in the last bits).
+LOOP_OPTIONS: dict[str, Any] = {"xla_cpu_use_fusion_emitters": False}
+
+
+@functools.cache
+def loop_options() -> dict[str, Any]:
+    """``LOOP_OPTIONS`` where the backend is the CPU and its XLA knows them, else none."""
+    import jax
+
+    if jax.default_backend() != "cpu":
+        return {}
+    try:  # an XLA without the option refuses it at compile time
+        jax.jit(lambda x: x + 1, compiler_options=LOOP_OPTIONS).lower(0.0).compile()
+    except Exception:
+        return {}
+    return dict(LOOP_OPTIONS)
 
 
 def jit_once(fn: F, **kwargs: Any) -> F:

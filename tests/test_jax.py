@@ -52,3 +52,34 @@ def test_put_compiles_nothing_where_jnp_asarray_compiles_a_copy() -> None:
         put(np.arange(17) < 3)
         put(0.5, jnp.float64)
     assert seen == []
+
+
+def test_loop_options_are_used_exactly_where_this_xla_takes_them() -> None:
+    from stlcg_cli._jax import LOOP_OPTIONS, loop_options
+
+    try:
+        jax.jit(jnp.sin, compiler_options=LOOP_OPTIONS).lower(1.0).compile()
+        taken = jax.default_backend() == "cpu"
+    except Exception:
+        taken = False
+    assert loop_options() == (LOOP_OPTIONS if taken else {})
+
+
+def test_programs_compiled_with_the_loop_options_agree_with_the_default() -> None:
+    from stlcg_cli._jax import loop_options
+
+    def program(x: jax.Array) -> jax.Array:
+        def step(carry: jax.Array, row: jax.Array) -> tuple[jax.Array, jax.Array]:
+            out = jnp.logaddexp(carry, row) - jax.nn.softplus(row - carry)
+            return out, out
+
+        _, ys = jax.lax.scan(step, jnp.zeros(x.shape[1:], x.dtype), x)
+        return jnp.sum(jnp.tanh(ys) * jnp.exp(-(ys**2)))
+
+    x = jnp.asarray(np.random.default_rng(0).normal(size=(101, 18)) * 3.0)
+    value_and_grad = jax.value_and_grad(program)
+    plain = jax.jit(value_and_grad)(x)
+    looped = jax.jit(value_and_grad, compiler_options=loop_options())(x)
+    np.testing.assert_allclose(float(looped[0]), float(plain[0]), rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(looped[1]), np.asarray(plain[1]), rtol=1e-10,
+                               atol=1e-14)

@@ -7,6 +7,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jax import loop_options
 from ..mission.spaces import DesignSpace, Theta
 from ._search_settings import DRAWN_KINDS, NEAR, ExamplesFn, LossAtFn, SearchSettings
 from .optimize import combine_examples, projected_adam
@@ -76,7 +77,7 @@ class MultiStart:
             final, _ = jax.lax.scan(stage, starts, ks)
             return final, worst(final, examples, mask)
 
-        self._program = jax.jit(program)
+        self._program = jax.jit(program, compiler_options=loop_options())
 
     def __call__(self, starts: Theta, examples: jax.Array, mask: jax.Array,
                  ks: jax.Array) -> tuple[Theta, np.ndarray]:

@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from .._jax import put
+from .._jax import loop_options, put
 from .._lowerings import compile_kept, register_output
 from ..mission.spaces import Theta
 from .problem import Problem, corners, latin_hypercube
@@ -216,7 +216,7 @@ class Falsifier:
                 nominal_v[1:],
             )
 
-        self._jitted = jax.jit(search)
+        self._jitted = jax.jit(search, compiler_options=loop_options())
         self._search: Callable[[Theta, jax.Array, jax.Array], _Found] = self._jitted
 
     def warm_up(self, theta: Theta, identity: str | None = None) -> None:
@@ -225,7 +225,7 @@ class Falsifier:
         dtype = next(iter(theta.values())).dtype
         d = self.problem.chi.size
         args = (theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype))
-        self._search = compile_kept(self._jitted, args, identity)
+        self._search = compile_kept(self._jitted, args, identity, loop_options())
 
     def candidates(self, rng: np.random.Generator, extra: np.ndarray | None = None) -> np.ndarray:
         """The sampled chi: corners (all, or a random subset), nominal, a Latin hypercube."""

@@ -13,6 +13,7 @@ import jax
 import jax.numpy as jnp
 import optax
 
+from .._jax import loop_options
 from .._lowerings import register_output
 from ..mission.spaces import Theta
 from .problem import Problem
@@ -97,7 +98,7 @@ def make_theta_optimizer(
                  step: jax.Array) -> ThetaResult:
         return run(theta0, examples, mask, scale=step)
 
-    return jax.jit(optimise)
+    return jax.jit(optimise, compiler_options=loop_options())
 
 
 def projected_adam(

@@ -33,7 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import put
+from .._jax import loop_options, put
 from .._lowerings import compile_kept, mission_identity
 from ..mission.model import Mission
 from ..mission.simulate import initial_theta
@@ -116,7 +116,7 @@ def plan(
         identity = mission_identity(mission, "optimizer", settings.smoothing,
                                     settings.constraint_weight, key)
         compiled: SteppedOptimizerFn = compile_kept(jitted, (theta, examples0, mask0, full_step),
-                                                    identity)
+                                                    identity, loop_options())
         return compiled
 
     # Compiled once per process for a mission and these settings (see ``programs``).
