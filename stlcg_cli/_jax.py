@@ -47,11 +47,23 @@ def loop_options() -> dict[str, Any]:
     return dict(LOOP_OPTIONS)
 
 
-def jit_once(fn: F, **kwargs: Any) -> F:
-    """``jax.jit`` for a program that runs once or a few times: compiled at LLVM O0."""
+def report_options() -> dict[str, Any]:
+    """``ONCE_OPTIONS`` plus ``loop_options()``: for a run-once program whose results are only
+    read, not built on (the search gate's score, a plan's cost report). Its compile is a
+    third to a half shorter (mission 1 cold: 1.20 against 1.46 s and 0.18 against 0.43 s);
+    its values may differ from the default's in the last bits. The constant discretisation,
+    on which every rollout is built, keeps ``ONCE_OPTIONS`` so that plans stay as they were.
+    """
+    return {**ONCE_OPTIONS, **loop_options()}
+
+
+def jit_once(fn: F, options: dict[str, Any] | None = None, **kwargs: Any) -> F:
+    """``jax.jit`` for a program that runs once or a few times: compiled at LLVM O0 (with
+    ``options`` instead of ``ONCE_OPTIONS`` where given)."""
     import jax
 
-    return jax.jit(fn, compiler_options=ONCE_OPTIONS, **kwargs)  # type: ignore[return-value]
+    chosen = ONCE_OPTIONS if options is None else options
+    return jax.jit(fn, compiler_options=chosen, **kwargs)  # type: ignore[return-value]
 
 
 def put(value: Any, dtype: Any = None) -> jax.Array:

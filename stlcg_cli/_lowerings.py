@@ -137,14 +137,16 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
 
 
 class KeptOnce:
-    """``jit_once(fn)`` (a program run once or a few times, compiled at LLVM O0) whose
-    lowering is kept under ``identity``; compiled on the first call with each argument
-    signature."""
+    """``jit_once(fn, options)`` (a program run once or a few times, compiled at LLVM O0
+    unless ``options`` say otherwise) whose lowering is kept under ``identity``; compiled on
+    the first call with each argument signature."""
 
-    def __init__(self, fn: Callable[..., Any], identity: str | None) -> None:
-        from ._jax import jit_once
+    def __init__(self, fn: Callable[..., Any], identity: str | None,
+                 options: dict[str, Any] | None = None) -> None:
+        from ._jax import ONCE_OPTIONS, jit_once
 
-        self._jitted = jit_once(fn)
+        self._options = ONCE_OPTIONS if options is None else options
+        self._jitted = jit_once(fn, self._options)
         self._identity = identity
         self._compiled: dict[str, Any] = {}
 
@@ -152,8 +154,6 @@ class KeptOnce:
         signature = _signature(args)
         compiled = self._compiled.get(signature)
         if compiled is None:
-            from ._jax import ONCE_OPTIONS
-
-            compiled = compile_kept(self._jitted, args, self._identity, ONCE_OPTIONS)
+            compiled = compile_kept(self._jitted, args, self._identity, self._options)
             self._compiled[signature] = compiled
         return compiled(*args)

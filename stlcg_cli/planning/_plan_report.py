@@ -7,7 +7,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import put
+from .._jax import put, report_options
 from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from .falsify import FalsifyResult
@@ -39,7 +39,7 @@ def cost_terms(problem: Problem, theta: Theta) -> dict[str, float]:
     # one small program, not an eager rollout (dozens of one-op compiles)
     report = kept(problem, ("cost-terms",), lambda: KeptOnce(
         terms_of, mission_identity(problem.mission, "cost-terms", problem.smoothing,
-                                   problem.constraint_weight)))
+                                   problem.constraint_weight), report_options()))
     terms = report(theta, nominal)
     effort_value, state, control, terminal = (float(v) for v in np.asarray(terms))
     weighted = float(problem.mission.cost.effort_weight) * effort_value

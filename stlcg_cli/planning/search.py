@@ -36,7 +36,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import put
+from .._jax import put, report_options
 from .._lowerings import KeptOnce, mission_identity
 from ..mission.spaces import Theta
 from ._mip_seed import mip_seed
@@ -108,7 +108,7 @@ def search_start(
     score = kept(problem, ("gate-score",), lambda: KeptOnce(
         worst_example_fn(problem),
         mission_identity(problem.mission, "gate-score", problem.smoothing,
-                         problem.constraint_weight)))
+                         problem.constraint_weight), report_options()))
     local = optimizer(theta0, gate_examples, gate_mask)
     local_nominal = finite_or_minus_inf(score(local.theta, gate_examples, gate_mask))
     gate[0] = local_nominal
