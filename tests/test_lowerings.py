@@ -120,7 +120,7 @@ def test_kept_once_compiles_once_per_signature_and_keeps_the_lowering(kept_dir):
 
 
 def test_kept_once_compiles_with_the_options_it_is_given(kept_dir):
-    from stlcg_cli._jax import report_options
+    from stlcg_cli._jax import ONCE_OPTIONS, report_options
 
     def f(x):
         return jnp.exp(x) - 1
@@ -129,12 +129,6 @@ def test_kept_once_compiles_with_the_options_it_is_given(kept_dir):
     other = _lowerings.KeptOnce(f, "opts", report_options())(jnp.arange(3.0))
     np.testing.assert_allclose(np.asarray(other), np.asarray(plain), rtol=1e-14)
     # the options reach XLA (and name the kept lowering: two files, one per option set)
-    assert len(list(kept_dir.iterdir())) == (1 if report_options() == {**_jax_once()} else 2)
+    assert len(list(kept_dir.iterdir())) == (1 if report_options() == ONCE_OPTIONS else 2)
     with pytest.raises(Exception, match="xla_cpu_no_such_option"):
         _lowerings.KeptOnce(f, "opts", {"xla_cpu_no_such_option": True})(jnp.arange(3.0))
-
-
-def _jax_once() -> dict[str, object]:
-    from stlcg_cli._jax import ONCE_OPTIONS
-
-    return dict(ONCE_OPTIONS)

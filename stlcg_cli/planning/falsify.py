@@ -224,7 +224,7 @@ class Falsifier:
         ``identity``, its lowering is kept between processes (``_lowerings.compile_kept``)."""
         dtype = next(iter(theta.values())).dtype
         d = self.problem.chi.size
-        args = (theta, jnp.zeros((self.settings.budget, d), dtype), jnp.zeros((d,), dtype))
+        args = (theta, put(np.zeros((self.settings.budget, d)), dtype), put(np.zeros(d), dtype))
         self._search = compile_kept(self._jitted, args, identity, loop_options())
 
     def candidates(self, rng: np.random.Generator, extra: np.ndarray | None = None) -> np.ndarray:

@@ -73,14 +73,6 @@ class Problem:
     def has_constraints(self) -> bool:
         return bool(self.constraint_names)
 
-    @property
-    def chi_lower(self) -> jax.Array:
-        return put(self.chi.lower)
-
-    @property
-    def chi_upper(self) -> jax.Array:
-        return put(self.chi.upper)
-
     def theta_bounds(self) -> tuple[Theta, Theta]:
         return (
             {k: put(v) for k, v in self.design.lower.items()},

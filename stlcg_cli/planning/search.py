@@ -33,7 +33,6 @@ import math
 import time
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from .._jax import put, report_options
@@ -148,11 +147,11 @@ def search_start(
         drawn, kinds = draw_starts(problem.design, theta0, size, rng,
                                    include_init=settings.continuation)
         dtype = examples.dtype
-        batch = {k: jnp.asarray(v, dtype) for k, v in drawn.items()}
+        batch = {k: put(v, dtype) for k, v in drawn.items()}
         multi = kept(problem, ("multistart", settings.objective, settings.temperature,
                                int(settings.iterations), settings.learning_rate),
                      lambda: MultiStart(problem, settings))
-        final, batch_rho = multi(batch, examples, mask, jnp.asarray(schedule, dtype))
+        final, batch_rho = multi(batch, examples, mask, put(schedule, dtype))
         for i, kind in enumerate(kinds):
             scores.append(StartScore(len(scores), kind, finite_or_minus_inf(batch_rho[i])))
             thetas.append({k: v[i] for k, v in final.items()})
