@@ -186,7 +186,10 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             # inside the body: indexing there turns into a full-size scatter per step
             # under grad.
             now = tuple(r[:steps] for r in refs)
-            x_last, (xs, us) = jax.lax.scan(body, x0, (now, w))
+            scanned: tuple[jax.Array, tuple[jax.Array, jax.Array]] = jax.lax.scan(
+                body, x0, (now, w)
+            )
+            x_last, (xs, us) = scanned
             u_last = control(x_last, tuple(r[steps] for r in refs))
             states = jnp.concatenate([xs, x_last[None]], axis=0)
             inputs = jnp.concatenate([us, u_last[None]], axis=0)
