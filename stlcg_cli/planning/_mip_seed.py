@@ -43,29 +43,29 @@ def mip_seed(
         return skipped(f"model '{mission.model.id}' is not linear")
     if importlib.util.find_spec("highspy") is None:
         return skipped("HiGHS is not installed (pip install 'stlplan[mip]')")
-    from .mip import check_encodable, solve_mip
+    from .mip import check_encodable
+    from .mip_staged import solve_staged
 
     try:
         # a seed: quadratic costs are left to the optimiser that polishes it
         check_encodable(mission, ignore_quadratic=True)
-        solved = solve_mip(mission, problem.chi.nominal[None], time_limit=settings.mip_time_limit,
-                           facets=settings.mip_facets, seed=seed, ignore_quadratic=True,
-                           surrogates=True, relative_gap=0.1,  # a seed needs no proof
-                           constraint_slack=_seed_slack(problem, theta0, settings))
+        solved = solve_staged(mission, problem.chi.nominal, time_limit=settings.mip_time_limit,
+                              facets=settings.mip_facets, seed=seed,
+                              constraint_slack=_seed_slack(problem, theta0, settings))
     except SpecError as err:
         return skipped(f"the spec or design is not MIP-encodable: {err.message}")
-    report = solved.report
-    if not report.has_solution:
-        return MipSeedReport(True, report.status, "no solution within the time limit",
-                             time.perf_counter() - t0, math.nan), None
+    status = solved.stages[-1].status if solved.stages else "skipped"
+    if solved.theta is None:
+        return MipSeedReport(True, status, f"no solution within the time limit: "
+                             f"{solved.summary()}", time.perf_counter() - t0, math.nan), None
     dtype = examples.dtype
     raw = {k: jnp.asarray(v, dtype) for k, v in solved.theta.items()}
     raw_rho = finite_or_minus_inf(score(raw, examples, mask))
     polished = optimizer(raw, examples, mask)
     polished_rho = finite_or_minus_inf(score(polished.theta, examples, mask))
-    note = (f"nominal MILP {report.status} in {report.solver_seconds:.1f} s (claimed robustness "
-            f"{report.claimed_rho:.6g}); polished by the optimiser: {polished_rho:.6g}")
-    out = MipSeedReport(True, report.status, note, time.perf_counter() - t0, raw_rho)
+    note = (f"{solved.summary()}; {solved.seconds:.1f} s in all (claimed "
+            f"{solved.claimed:.6g}); polished by the optimiser: {polished_rho:.6g}")
+    out = MipSeedReport(True, status, note, time.perf_counter() - t0, raw_rho)
     if polished_rho >= raw_rho:
         return out, (polished.theta, polished, polished_rho)
     return out, (raw, None, raw_rho)

@@ -176,6 +176,7 @@ class Milp:
         feasibility_tolerance: float | None = None,
         threads: int | None = None,
         log: bool = False,
+        mip_start: Mapping[int, float] | None = None,
     ) -> MilpSolution:
         """Solve with HiGHS; see ``MilpSolution`` for what comes back."""
         highspy = import_highs()
@@ -218,6 +219,10 @@ class Milp:
         start = time.perf_counter()
         with _stdout_to_stderr():
             h.passModel(lp)
+            if mip_start:
+                n = len(mip_start)
+                h.setSolution(n, np.fromiter(mip_start.keys(), np.int32, n),
+                              np.fromiter(mip_start.values(), float, n))
             h.run()
         seconds = time.perf_counter() - start
         status = h.getModelStatus()

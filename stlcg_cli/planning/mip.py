@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import SpecError
 from ..mission.model import Mission
-from ..mission.simulate import reference_lookup, rollout_fn
+from ..mission.simulate import formula_fn, reference_lookup, rollout_fn
 from ..mission.spaces import Theta, design_space, exogenous_space, split_chi
 from ..stl import ast
 from .milp import LinExpr, Milp, MilpSolution
@@ -129,6 +129,11 @@ def solve_mip(
     ignore_quadratic: bool = False,
     surrogates: bool = False,
     constraint_slack: float | np.ndarray = CONSTRAINT_SLACK,
+    coarsen: int = 1,
+    start: Mapping[str, np.ndarray] | None = None,
+    tube: tuple[Mapping[str, np.ndarray], float] | None = None,
+    robust: bool = False,
+    relax: bool = False,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
@@ -139,9 +144,14 @@ def solve_mip(
     ``constraint_slack`` inside their bounds: one number, or one per constraint and step,
     shape (n_constraints, steps + 1)."""
     check_encodable(mission, ignore_quadratic=ignore_quadratic)
+    if robust and mission.exogenous.params:
+        raise SpecError("the robust encoding needs the exogenous parameters to enter the "
+                        "closed loop affinely (initial states and disturbances, not model "
+                        "parameters)")
     build_start = time.perf_counter()
     K = fixed_gain(mission, gain)
-    builder = _Builder(mission, K, facets, surrogates=surrogates, slack=constraint_slack)
+    builder = _Builder(mission, K, facets, surrogates=surrogates, slack=constraint_slack,
+                       coarsen=coarsen, tube=tube, robust=robust, relax=relax)
     tops = [builder.example(np.asarray(chi, float)) for chi in np.atleast_2d(examples)]
     rho = builder.robustness_variable(tops)
     milp = builder.milp
@@ -153,7 +163,8 @@ def solve_mip(
     build_seconds = time.perf_counter() - build_start
 
     solution = milp.solve(time_limit=time_limit, seed=seed, relative_gap=relative_gap,
-                          feasibility_tolerance=feasibility_tolerance)
+                          feasibility_tolerance=feasibility_tolerance,
+                          mip_start=None if start is None else builder.start_values(start))
     theta = builder.theta(solution)
     claimed = math.nan
     if solution.values is not None:  # there is a solution
@@ -186,6 +197,59 @@ def solve_mip(
     return MipPlan(theta, report)
 
 
+class _Programs:
+    """The compiled helpers of the MILP builder for one mission and gain (kept for the
+    process: the staged seed builds several MILPs of the same mission)."""
+
+    def __init__(self, mission: Mission, K: np.ndarray | None) -> None:
+        model = mission.model
+        if model.linear is None:
+            raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
+                            f"'{model.id}' has none")
+        self.rollout = rollout_fn(mission)
+        design = design_space(mission)
+        width = len(model.states) + len(model.inputs)
+
+        def theta_of(flat: jax.Array) -> Theta:
+            theta: Theta = {}
+            offset = 0
+            for key in design.init:
+                if key == "K":
+                    theta["K"] = jnp.asarray(K, flat.dtype)
+                    continue
+                shape = design.init[key].shape
+                size = int(np.prod(shape))
+                theta[key] = flat[offset:offset + size].reshape(shape)
+                offset += size
+            return theta
+
+        def base(flat: jax.Array, chi: jax.Array) -> jax.Array:
+            return self.rollout(theta_of(flat), chi).table[:, :width]
+
+        def design_jacobian(flat: jax.Array, chi: jax.Array) -> tuple[jax.Array, jax.Array]:
+            return base(flat, chi), jax.jacfwd(base)(flat, chi)
+
+        #: (table, d table / d design) at a flat design and chi
+        self.design_jacobian = jax.jit(design_jacobian)
+        #: d table / d chi (N, width, d) at a flat design and chi
+        self.chi_jacobian = jax.jit(jax.jacfwd(base, argnums=1))
+        self.linear = jax.jit(model.linear, static_argnums=1)
+        spec = formula_fn(mission)
+
+        def robustness(theta: Theta, chi: jax.Array) -> jax.Array:
+            return spec(self.rollout(theta, chi).table)
+
+        #: exact robustness of a design on each row of chi
+        self.robustness = jax.jit(jax.vmap(robustness, in_axes=(None, 0)))
+
+
+def _programs(mission: Mission, K: np.ndarray | None) -> _Programs:
+    from .programs import kept
+
+    key = ("mip-builder", None if K is None else np.asarray(K, float).tobytes())
+    return kept(mission, key, lambda: _Programs(mission, K))
+
+
 class _Builder:
     """Variables and rows of the MILP, one dynamics copy per example."""
 
@@ -197,9 +261,17 @@ class _Builder:
         *,
         surrogates: bool = False,
         slack: float | np.ndarray = CONSTRAINT_SLACK,
+        coarsen: int = 1,
+        tube: tuple[Mapping[str, np.ndarray], float] | None = None,
+        robust: bool = False,
+        relax: bool = False,
     ) -> None:
         self.mission = mission
+        self.tube = tube
+        self.robust = robust
+        self.relax = relax
         self.surrogates = surrogates
+        self.coarsen = max(1, int(coarsen))
         n_c, n = len(mission.constraints), mission.steps + 1
         self.slack = np.broadcast_to(np.asarray(slack, float), (n_c, n))
         self.K = K
@@ -224,42 +296,25 @@ class _Builder:
             for idx in np.ndindex(lo.shape):
                 ids[idx] = self.milp.var(float(lo[idx]), float(hi[idx]))
             self.knot_vars[key] = ids
-        self._rollout = rollout_fn(mission)
-        self._jacobian = jax.jit(self._table_jacobian)
+            # coarsened: knots are held over blocks of ``coarsen`` (rows equal to the first)
+            for idx in np.ndindex(ids.shape):
+                if idx[0] % self.coarsen:
+                    first = (idx[0] - idx[0] % self.coarsen, *idx[1:])
+                    self.milp.equal(LinExpr.var(int(ids[idx])) - LinExpr.var(int(ids[first])))
         if self.model.linear is None:  # check_encodable refuses such a mission first
             raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
                             f"'{self.model.id}' has none")
-        self._linear = jax.jit(self.model.linear, static_argnums=1)
+        self.programs = _programs(mission, K)
+        self._rollout = self.programs.rollout
 
     # -------------------------------------------------------------- bounds from the Jacobian
-    def _theta_of(self, flat: jax.Array) -> Theta:
-        theta: Theta = {}
-        offset = 0
-        for key in self.design.init:
-            if key == "K":
-                theta["K"] = jnp.asarray(self.K, flat.dtype)
-                continue
-            shape = self.design.init[key].shape
-            size = int(np.prod(shape))
-            theta[key] = flat[offset:offset + size].reshape(shape)
-            offset += size
-        return theta
-
-    def _table_jacobian(self, flat: jax.Array, chi: jax.Array) -> tuple[jax.Array, jax.Array]:
-        width = len(self.model.states) + len(self.model.inputs)
-
-        def base(f: jax.Array) -> jax.Array:
-            return self._rollout(self._theta_of(f), chi).table[:, :width]
-
-        return base(flat), jax.jacfwd(base)(flat)
-
     def _column_bounds(self, chi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lows = [self.design.lower[k].ravel() for k in self.design.init if k != "K"]
         highs = [self.design.upper[k].ravel() for k in self.design.init if k != "K"]
         lo, hi = np.concatenate(lows), np.concatenate(highs)
         centre, radius = 0.5 * (lo + hi), 0.5 * (hi - lo)
-        value, jac = self._jacobian(jnp.asarray(centre, jnp.float64),
-                                    jnp.asarray(chi, jnp.float64))
+        value, jac = self.programs.design_jacobian(jnp.asarray(centre, jnp.float64),
+                                                   jnp.asarray(chi, jnp.float64))
         value, jac = np.asarray(value), np.asarray(jac)
         spread = np.abs(jac) @ radius
         pad = 1e-7 * (1.0 + np.abs(value) + spread)
@@ -272,7 +327,7 @@ class _Builder:
         n, m, steps = len(model.states), len(model.inputs), mission.steps
         x0_j, params, w_j = split_chi(mission, self.space, jnp.asarray(chi, jnp.float64))
         A, B, E = (np.asarray(a, float) for a in
-                   self._linear(params, mission.dt))
+                   self.programs.linear(params, mission.dt))
         x0, w = np.asarray(x0_j), np.asarray(w_j)
         lo, hi = self._column_bounds(chi)
         x = np.empty((steps + 1, n), int)
@@ -323,24 +378,81 @@ class _Builder:
                     self.effort_vars.append(e)
         self.traces.append((x, u))
         self._tighten(self._encoder(x, u), x, u, A, B, E @ w.T)
+        if self.tube is not None:
+            self._narrow_to_tube(x, chi)
         encoder = self._encoder(x, u)  # its cells carry the tightened bounds
         self._constrain(encoder)
+        c = self.coarsen  # the spec over every c-th sample only
+        if c > 1 or self.robust or self.relax:
+            margins = None
+            if self.robust:
+                margins = {name: list(row[::c]) for name, row in self._margins(chi).items()}
+            encoder = self._encoder(x[::c], u[::c], dt=c * mission.dt, margins=margins,
+                                    relax=self.relax)
         return encoder.encode(mission.spec, steps=(0,))[0]
 
-    def _encoder(self, x: np.ndarray, u: np.ndarray) -> StlEncoder:
+    def _margins(self, chi: np.ndarray) -> dict[str, np.ndarray]:
+        """Per state and input column, per step: how far the exogenous box can move it,
+        |d column / d chi| . half-width (exact for the affine closed loops encoded here:
+        the derivative does not depend on the design or on chi)."""
+        names = [*self.model.states, *self.model.inputs]
+        if self.space.size == 0:
+            return {}
+        half = 0.5 * (np.asarray(self.space.upper) - np.asarray(self.space.lower))
+        flat = np.concatenate([0.5 * (self.design.lower[k] + self.design.upper[k]).ravel()
+                               for k in self.design.init if k != "K"])
+        jac = np.asarray(self.programs.chi_jacobian(jnp.asarray(flat, jnp.float64),
+                                                    jnp.asarray(chi, jnp.float64)))
+        spread = np.abs(jac) @ half
+        spread = spread * (1 + 1e-9) + 1e-12  # rounding
+        return {name: spread[:, i] for i, name in enumerate(names)}
+
+    def _narrow_to_tube(self, x: np.ndarray, chi: np.ndarray) -> None:
+        """Keep every state within a fraction of its range of the reference design's
+        trajectory (a trust region: operands of max that the tube rules out need no binary)."""
+        if self.tube is None:
+            return
+        ref_theta, fraction = self.tube
+        theta = {k: jnp.asarray(v, jnp.float64) for k, v in ref_theta.items()}
+        ref = np.asarray(self._rollout(theta, jnp.asarray(chi, jnp.float64)).states)
+        milp = self.milp
+        lo, hi = np.asarray(milp.lower)[x], np.asarray(milp.upper)[x]
+        radius = fraction * np.max(hi[1:] - lo[1:], axis=0)
+        for k in range(1, x.shape[0]):
+            for i in range(x.shape[1]):
+                j = int(x[k, i])
+                a, b = max(milp.lower[j], ref[k, i] - radius[i]), min(milp.upper[j],
+                                                                       ref[k, i] + radius[i])
+                if a <= b:
+                    milp.lower[j], milp.upper[j] = a, b
+
+    def start_values(self, theta: Mapping[str, np.ndarray]) -> dict[int, float]:
+        """A partial MIP start: the knot variables at the design ``theta``."""
+        out: dict[int, float] = {}
+        for key, ids in self.knot_vars.items():
+            values = np.asarray(theta[key], float)
+            for idx in np.ndindex(ids.shape):
+                out[int(ids[idx])] = float(values[idx])
+        return out
+
+    def _encoder(self, x: np.ndarray, u: np.ndarray, dt: float | None = None, *,
+                 margins: Mapping[str, Sequence[float]] | None = None,
+                 relax: bool = False) -> StlEncoder:
         """An encoder over the trace whose state and input variables are ``x`` and ``u``
-        (steps + 1 rows each), with the variables' current bounds."""
+        (one row per sample, every ``dt``: the mission's by default), with the variables'
+        current bounds."""
         mission, model = self.mission, self.model
-        steps = mission.steps
+        dt = mission.dt if dt is None else dt
+        samples = x.shape[0]
         columns: dict[str, list[Bounded | float]] = {}
         for i, name in enumerate(model.states):
-            columns[name] = [self._cell(int(x[k, i])) for k in range(steps + 1)]
+            columns[name] = [self._cell(int(x[k, i])) for k in range(samples)]
         for i, name in enumerate(model.inputs):
-            columns[name] = [self._cell(int(u[k, i])) for k in range(steps + 1)]
-        columns["t"] = [k * mission.dt for k in range(steps + 1)]
-        return StlEncoder(self.milp, columns, mission.signals, steps + 1, mission.dt,
+            columns[name] = [self._cell(int(u[k, i])) for k in range(samples)]
+        columns["t"] = [k * dt for k in range(samples)]
+        return StlEncoder(self.milp, columns, mission.signals, samples, dt,
                           facets=self.facets, text=mission.spec_text, source=mission.source,
-                          surrogates=self.surrogates)
+                          surrogates=self.surrogates, relax=relax, margins=margins)
 
     def _tighten(self, encoder: StlEncoder, x: np.ndarray, u: np.ndarray, A: np.ndarray,
                  B: np.ndarray, drift: np.ndarray) -> None:
@@ -445,13 +557,6 @@ class _Builder:
         return out
 
     def resimulate(self, theta: Mapping[str, np.ndarray], examples: np.ndarray) -> list[float]:
-        from ..mission.simulate import formula_fn
-
-        spec = formula_fn(self.mission)
         th = {k: jnp.asarray(v, jnp.float64) for k, v in theta.items()}
-
-        def one(chi: jax.Array) -> jax.Array:
-            return spec(self._rollout(th, chi).table)
-
-        values = jax.jit(jax.vmap(one))(jnp.asarray(examples, jnp.float64))
+        values = self.programs.robustness(th, jnp.asarray(examples, jnp.float64))
         return [float(v) for v in np.asarray(values)]

@@ -48,13 +48,19 @@ class StlEncoder:
         text: str | None = None,
         source: str | None = None,
         surrogates: bool = False,
+        relax: bool = False,
+        margins: Mapping[str, Sequence[float]] | None = None,
     ) -> None:
         """``surrogates``: encode region tests by their piecewise-affine surrogates
-        (``ast.Predicate.surrogate``: far fewer binaries; for a seed, not a bound)."""
+        (``ast.Predicate.surrogate``: far fewer binaries, and the same sign).
+        ``relax``: norm polygons that over-estimate (``ValueEncoder``), for an upper bound.
+        ``margins``: per column and sample, how far the exogenous box can move the column
+        either way; every affine term is then encoded at its worst case over the box
+        (``PredicateEncoder``)."""
         self.milp = milp
-        self.values = ValueEncoder(milp, facets=facets)
+        self.values = ValueEncoder(milp, facets=facets, relax=relax)
         self.predicates = PredicateEncoder(self.values, columns, signals, text=text,
-                                           source=source)
+                                           source=source, margins=margins)
         self.n = length
         self.dt = dt
         self.surrogates = bool(surrogates)

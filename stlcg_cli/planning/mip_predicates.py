@@ -39,13 +39,24 @@ class PredicateEncoder:
         *,
         text: str | None = None,
         source: str | None = None,
+        margins: Mapping[str, Sequence[float]] | None = None,
     ) -> None:
+        """``margins[name][k]``: how far the exogenous box can move column ``name`` at step k
+        (either way). Given, every affine term is encoded at its worst case over the box,
+        a lower bound for every chi in it (the triangle inequality across columns), and
+        norms are refused: a sound robust encoding of piecewise-affine predicates."""
         self.values = values
         self.columns = columns
         self.signals = signals
         self.text = text
         self.source = source
+        self.margins = {k: v for k, v in (margins or {}).items() if any(x > 0 for x in v)}
         self._atoms: dict[tuple[object, ...], Bounded] = {}
+
+    def _spread(self, name: str, k: int) -> float:
+        """How far the exogenous box moves column ``name`` at step k (0 without margins)."""
+        row = self.margins.get(name)
+        return 0.0 if row is None else float(row[k])
 
     def predicate(self, node: ast.Predicate, sign: int, k: int) -> Value:
         """A lower bound of the predicate's margin (sign = 1) or of its negation, at step k."""
@@ -72,9 +83,10 @@ class PredicateEncoder:
             if expr.name in self.signals:
                 return self.linearize(self.signals[expr.name], scale, k, where)
             cell = self.columns[expr.name][k]
+            worst = -abs(scale) * self._spread(expr.name, k)  # the box's worst case
             if isinstance(cell, float):
-                return LinExpr(const=scale * cell), []
-            return cell.expr * scale, []
+                return LinExpr(const=scale * cell + worst), []
+            return cell.expr * scale + worst, []
         if isinstance(expr, ast.Negate):
             return self.linearize(expr.operand, -scale, k, where)
         if isinstance(expr, ast.BinaryOp):
@@ -94,6 +106,9 @@ class PredicateEncoder:
                 return self.linearize(expr.left, scale / right_c, k, where)
             raise self.refuse(where, f"'{expr.op}' of two non-constant expressions is not linear")
         if isinstance(expr, ast.Call) and expr.function in ("norm", "abs", "max", "min"):
+            if self.margins and expr.function in ("norm", "abs"):
+                raise self.refuse(where, f"{expr.function}() under an uncertain box (the "
+                                  "robust encoding takes piecewise-affine predicates)")
             for arg in expr.args:
                 self.linearize(arg, 1.0, k, where)  # refuses what is not piecewise affine
             return LinExpr(), [(scale, expr)] if scale != 0 else []
@@ -109,6 +124,8 @@ class PredicateEncoder:
             if expr.name in self.signals:
                 return self.constant(self.signals[expr.name], k)
             cell = self.columns[expr.name][k]
+            if self._spread(expr.name, k) > 0:  # the box moves it: not a constant
+                return None
             return cell if isinstance(cell, float) else None
         if isinstance(expr, ast.Negate):
             v = self.constant(expr.operand, k)

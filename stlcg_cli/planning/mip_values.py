@@ -62,11 +62,15 @@ def value_at(v: Value, x: np.ndarray) -> float:
 class ValueEncoder:
     """Adds the rows for min, max and norms of encoded values to one MILP."""
 
-    def __init__(self, milp: Milp, *, facets: int = 16) -> None:
+    def __init__(self, milp: Milp, *, facets: int = 16, relax: bool = False) -> None:
+        """``relax``: polygons that err the other way (inscribed where a norm is bounded from
+        above, circumscribed from below), so that every encoded value may reach or exceed
+        the exact one and the MILP's optimum bounds the exact optimum from above."""
         if facets < 4:
             raise SpecError(f"the norm polygons need at least 4 facets, got {facets}")
         self.milp = milp
         self.facets = int(facets)
+        self.relax = bool(relax)
 
     # ------------------------------------------------------------------ bounds
     def bounds(self, expr: LinExpr) -> tuple[float, float]:
@@ -220,6 +224,8 @@ class ValueEncoder:
 
     def _polygon_upper(self, a: Bounded, b: Bounded, *, full: bool) -> Bounded:
         directions, cos_half = _directions(self.facets, full)
+        if self.relax:  # s >= the inscribed polygon's gauge, which is <= the norm
+            cos_half = 1.0
         hi = math.hypot(max(abs(a.lo), abs(a.hi)), max(abs(b.lo), abs(b.hi))) / cos_half
         s = self.milp.var(0.0, hi * (1 + 1e-9) + 1e-12)
         for c, d in directions:
@@ -238,9 +244,13 @@ class ValueEncoder:
 
     def _polygon_lower(self, args: list[Bounded], *, full: bool) -> Bounded:
         one = [(1.0,), (-1.0,)]
-        directions = one if len(args) == 1 else _directions(self.facets, full)[0]
+        directions, cos_half = (one, 1.0) if len(args) == 1 else _directions(self.facets, full)
         hi = math.sqrt(sum(max(abs(b.lo), abs(b.hi)) ** 2 for b in args))
-        rows = [sum((b.expr * w for b, w in zip(args, dvec)), LinExpr()) for dvec in directions]
+        # relaxed: l <= the circumscribed polygon's gauge, which is >= the norm
+        scale = 1.0 / cos_half if self.relax else 1.0
+        hi *= scale
+        rows = [sum((b.expr * (w * scale) for b, w in zip(args, dvec)), LinExpr())
+                for dvec in directions]
         candidates = [self.bounded(r) for r in rows]
         # a facet that is never positive is never needed: l = 0 is always allowed
         live = [c for c in candidates if c.hi > 0]
