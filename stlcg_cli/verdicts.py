@@ -41,10 +41,12 @@ class Verdict(_Word):
 
 class PlanStatus(_Word):
     """How planning ended: the worst case the adversary found satisfies the spec (robust),
-    does not (not-robust), or the optimiser or solver failed (failed)."""
+    does not (not-robust), no design can satisfy it, proven by an upper bound below zero
+    (infeasible), or the optimiser or solver failed (failed)."""
 
     ROBUST = "robust"
     NOT_ROBUST = "not-robust"
+    INFEASIBLE = "infeasible"
     FAILED = "failed"
 
 

@@ -27,8 +27,11 @@ instances were proven feasible or infeasible.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import statistics
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -336,3 +339,61 @@ def _num(value: float) -> str:
 
 def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+# ---------------------------------------------------------------------------- benches
+def write_instances(folder: Path, name: str, seeds: Sequence[int], horizon: int | None = None,
+                    size: int | None = None) -> list[Path]:
+    """The mission files of the family's instances, written into ``folder`` (created): one
+    ``<instance name>.yaml`` each, rewritten only if its text differs."""
+    from ..io import write_atomic
+
+    check_parameters(name, None, horizon, size)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for seed in seeds:
+        check_parameters(name, seed, horizon, size)
+        path = folder / f"{instance_name(name, seed, horizon, size)}.yaml"
+        text = generate(name, seed, horizon, size)
+        if not (path.is_file() and path.read_text(encoding="utf-8") == text):
+            write_atomic(path, text)
+        paths.append(path)
+    return paths
+
+
+def label(rows: Sequence[Mapping[str, Any]]) -> str:
+    """An instance's label from its trials: feasible (a plan the judge found robust and, if
+    certification ran, certified: a robust plan exists), infeasible (a bound proved that none
+    exists) or unknown (neither was shown)."""
+    for row in rows:
+        if row.get("success") and row.get("certified") in (None, "certified"):
+            return "feasible"
+    if any(row.get("status") == "infeasible" for row in rows):
+        return "infeasible"
+    return "unknown"
+
+
+def family_summary(rows: Sequence[Mapping[str, Any]], families: Mapping[str, str]) -> str:
+    """Per family (``families``: mission name -> family label), over these trials: how many
+    instances got a robust (and, if certified, certified) plan, how many were proven
+    infeasible, how many neither, and the median and worst plan wall time (all trials, and
+    the trials that proved infeasibility)."""
+    groups: dict[str, dict[str, list[Mapping[str, Any]]]] = {}
+    for row in rows:
+        fam = families.get(str(row["mission"]))
+        if fam is not None:
+            groups.setdefault(fam, {}).setdefault(str(row["mission"]), []).append(row)
+    lines = ["| family | instances | robust plan | proven infeasible | neither "
+             "| median wall (s) | worst wall (s) | worst wall, infeasible (s) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for fam, instances in groups.items():
+        labels = [label(r) for r in instances.values()]
+        walls = [float(r["wall_s"]) for rs in instances.values() for r in rs]
+        proof = [float(r["wall_s"]) for rs in instances.values() for r in rs
+                 if r.get("status") == "infeasible"]
+        lines.append(
+            f"| {fam} | {len(labels)} | {labels.count('feasible')} "
+            f"| {labels.count('infeasible')} | {labels.count('unknown')} "
+            f"| {statistics.median(walls):.1f} | {max(walls):.1f} "
+            f"| {f'{max(proof):.1f}' if proof else '-'} |")
+    return "\n".join(lines) + "\n"

@@ -13,12 +13,25 @@ from .exits import handle_errors
 
 @handle_errors
 def bench(
-    missions: Annotated[list[Path], typer.Argument(metavar="MISSION...", help="Mission files, "
-                        "or folders of them (e.g. specs/benchmarks, the planning suite).")],
-    methods: Annotated[str, typer.Option(help="Comma-separated: cg, dr32, dr64, nominal, "
-                       "mip.")]
-    = "cg,dr32,dr64,nominal",
-    seeds: Annotated[str, typer.Option(help="Seeds, e.g. 0-49 or 0,3,7-9.")] = "0-9",
+    missions: Annotated[list[Path] | None, typer.Argument(
+        metavar="[MISSION]...", help="Mission files, or folders of them (e.g. "
+        "specs/benchmarks, the planning suite).")] = None,
+    family: Annotated[list[str] | None, typer.Option(
+        "--family", help="A generated family of missions to bench (repeatable): "
+        "multi-target, stepping-stones, narrow-passage, either-or, door-puzzle. Its "
+        "instances are written to OUTPUT/missions/.")] = None,
+    instances: Annotated[str, typer.Option(help="The family's instance seeds, e.g. 100-119 "
+                         "(each draws a layout or a start; the planner seeds are --seeds).")]
+    = "0-19",
+    horizon: Annotated[int | None, typer.Option(help="The family's horizon in steps "
+                       "(default: stlpy's example's).")] = None,
+    size: Annotated[int | None, typer.Option(help="The family's size: target groups, stones "
+                    "or key/door pairs (default: stlpy's example's).")] = None,
+    methods: Annotated[str | None, typer.Option(help="Comma-separated: cg, dr32, dr64, "
+                       "nominal, mip (default cg,dr32,dr64,nominal; cg with --family).")]
+    = None,
+    seeds: Annotated[str | None, typer.Option(help="Planner seeds, e.g. 0-49 or 0,3,7-9 "
+                     "(default 0-9; 0 with --family).")] = None,
     output: Annotated[Path, typer.Option("--output", "-o", help="Results folder (resumable: "
                       "trials already in it are skipped).")] = Path("bench-results"),
     workers: Annotated[int, typer.Option(help="Worker processes on this machine.")] = 1,
@@ -39,7 +52,8 @@ def bench(
     """Run every (mission, method, seed) trial and judge each plan with the same falsifier.
 
     Writes results.jsonl (a row per trial, appended as it ends), results.csv, summary.md and
-    the plan files to the output folder.
+    the plan files to the output folder. With --family, summary.md also holds a table per
+    family: instances with a robust plan, proven infeasible, neither, and the times.
     """
     from ..bench.trials import Trial, parse_methods, parse_seeds, run_bench
     from ..errors import SpecError
@@ -49,13 +63,25 @@ def bench(
     if workers < 1:
         raise SpecError(f"--workers must be at least 1, got {workers}")
     check_count("workers", workers, option="--workers")
-    method_list = parse_methods(methods)
-    seed_list = parse_seeds(seeds)
+    method_list = parse_methods(methods or ("cg" if family else "cg,dr32,dr64,nominal"))
+    seed_list = parse_seeds(seeds or ("0" if family else "0-9"))
     # a folder stands for the mission files in it (a suite such as specs/benchmarks)
-    missions = [m for path in missions
+    missions = [m for path in missions or []
                 for m in (sorted(path.glob("*.y*ml")) if path.is_dir() else [path])]
+    families: dict[str, str] = {}
+    if family:
+        from ..bench.families import check_parameters, instance_name, write_instances
+
+        instance_list = parse_seeds(instances)
+        for name in family:
+            check_parameters(name, None, horizon, size)  # before anything is written
+        for name in family:
+            missions += write_instances(output / "missions", name, instance_list, horizon, size)
+            label = instance_name(name, 0, horizon, size).rsplit("-s", 1)[0]
+            families.update({instance_name(name, s, horizon, size): label
+                             for s in instance_list})
     if not missions:
-        raise SpecError("no mission files (*.yaml) in the given folders")
+        raise SpecError("no mission files (*.yaml) in the given folders, and no --family")
     for path in missions:
         load_mission(path)  # validate every mission before any trial runs
     limits = list(mip_time_limit or [])
@@ -99,4 +125,12 @@ def bench(
 
             run_bench(trials, output, workers=workers, scheduler=scheduler, on_row=on_row,
                       restart=restart)
+    if families:
+        from ..bench.families import family_summary
+        from ..bench.trials import read_rows
+        from ..io import write_atomic
+
+        table = family_summary(read_rows(output / "results.jsonl"), families)
+        summary_path = output / "summary.md"
+        write_atomic(summary_path, summary_path.read_text(encoding="utf-8") + "\n" + table)
     print((output / "summary.md").read_text(), end="")

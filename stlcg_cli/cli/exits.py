@@ -33,6 +33,7 @@ EXIT_CODES: dict[Verdict | PlanStatus, int] = {
     Verdict.INCONCLUSIVE: INCONCLUSIVE,
     PlanStatus.ROBUST: OK,
     PlanStatus.NOT_ROBUST: VIOLATED,
+    PlanStatus.INFEASIBLE: VIOLATED,
     PlanStatus.FAILED: FAILURE,
 }
 

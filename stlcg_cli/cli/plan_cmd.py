@@ -74,11 +74,16 @@ def plan(
                         "nominal mixed-integer optimum as a start (default: automatic, for "
                         "linear models with HiGHS installed when no other start satisfies the "
                         "examples).")] = None,
+    bound_time_limit: Annotated[float | None, typer.Option(
+        "--bound-time-limit", help="Seconds for the MILP that bounds the robustness any "
+        "design reaches, which proves that no plan exists when the bound is below zero "
+        "(linear models, open-loop designs; default 30).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the plan summary as JSON.")]
     = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
 ) -> None:
-    """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not."""
+    """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not (or if
+    no plan can exist: status infeasible, with the bound that proves it)."""
     from .._jax import init_jax
     from ..io import check_output, safe_file_name
     from ..mission.loader import load_mission
@@ -110,6 +115,7 @@ def plan(
         "starts": starts,
         "continuation": continuation,
         "mip_seed": None if mip_seed is None else ("on" if mip_seed else "off"),
+        "bound_time_limit": bound_time_limit,
     })
     mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
     if seed is None:
@@ -138,14 +144,23 @@ def plan(
             summary["mip"] = doc["mip"]
         if "search" in doc:
             summary["search"] = doc["search"]
+        if "upper_bound" in doc:
+            summary["upper_bound"] = doc["upper_bound"]
         summary["plan_file"] = str(target)
         summary["rounds"] = len(result.history)
         summary["examples"] = len(result.examples)
         print(dumps(summary), end="")
     else:
         w = result.worst
-        print(f"{result.status}: worst exact robustness {w.rho:.6g} found by the adversary "
-              f"({w.evaluated} chi evaluated); nominal {result.rho_nominal:.6g}")
+        bound = result.bound
+        if bound is not None and bound.proves_infeasible:
+            blocking = bound.blocking or "no design reaches a positive robustness"
+            print(f"{result.status}: no plan exists: {blocking}")
+            print(f"  upper bound {bound.value:.6g} at {bound.where} ({bound.method}: "
+                  f"{bound.detail}); the design at hand scores {w.rho:.6g}")
+        else:
+            print(f"{result.status}: worst exact robustness {w.rho:.6g} found by the adversary "
+                  f"({w.evaluated} chi evaluated); nominal {result.rho_nominal:.6g}")
         for line in constraint_lines(doc["constraints"]):
             print(line)
         print(f"  method {settings.method}, seed {seed}, {len(result.history)} rounds, "

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import jax
 
@@ -30,6 +30,9 @@ class Model:
     params: Mapping[str, float]
     discretize: Callable[[Mapping[str, jax.Array], float], Step]
     linear: Callable[[Mapping[str, jax.Array], float], tuple[jax.Array, ...]] | None = None
+    #: ``continuous(params)`` -> (A, B, E) of x' = A x + B u + E w, when the model is linear
+    #: time-invariant: what ``euler`` discretises.
+    continuous: Callable[[Mapping[str, jax.Array]], tuple[jax.Array, ...]] | None = None
     param_docs: Mapping[str, str] = field(default_factory=dict)
     disturbance_doc: str = ""
     #: Where a parameter's value makes physical sense: "positive" (> 0), "nonnegative" (>= 0);
@@ -50,3 +53,36 @@ class Model:
     ) -> jax.Array:
         """One step x_{k+1} = f(x_k, u_k, w_k, params, dt)."""
         return self.discretize(params, dt)(x, u, w)
+
+
+#: The discretisations a mission may ask for (``dynamics.discretization``).
+DISCRETIZATIONS = ("exact", "euler")
+
+
+def euler(model: Model) -> Model:
+    """The model discretised by forward Euler, x_{k+1} = x_k + dt (A x_k + B u_k + E w_k), as
+    stlpy's linear systems are written; needs ``model.continuous``. The exact discretisation
+    (the model's own) is what the built-in linear models use by default."""
+    continuous = model.continuous
+    if continuous is None:
+        from ..errors import SpecError
+
+        raise SpecError(f"model '{model.id}' has no continuous-time form, so it has only its "
+                        "own (exact) discretisation")
+
+    def linear(params: Mapping[str, jax.Array], dt: float) -> tuple[jax.Array, ...]:
+        import jax.numpy as jnp
+
+        A, B, E = continuous(params)
+        return jnp.eye(A.shape[0], dtype=A.dtype) + dt * A, dt * B, dt * E
+
+    def discretize(params: Mapping[str, jax.Array], dt: float) -> Step:
+        Ad, Bd, Ed = linear(params, dt)
+
+        def step(x: jax.Array, u: jax.Array, w: jax.Array) -> jax.Array:
+            return Ad @ x + Bd @ u + Ed @ w
+
+        return step
+
+    return replace(model, summary=f"{model.summary} (forward Euler)", discretize=discretize,
+                   linear=linear)

@@ -57,6 +57,11 @@ def cw_continuous(params: Mapping[str, jax.Array]) -> tuple[jax.Array, jax.Array
     return A, B
 
 
+def _cw_continuous(params: Mapping[str, jax.Array]) -> tuple[jax.Array, ...]:
+    A, B = cw_continuous(params)
+    return A, B, B
+
+
 def _cw_linear(params: Mapping[str, jax.Array], dt: float) -> tuple[jax.Array, ...]:
     A, B = cw_continuous(params)
     Ad, Bd = zero_order_hold(A, B, dt)
@@ -77,6 +82,7 @@ CW_SATELLITE = Model(
     params={"mu": 3.986e14, "semi_major_axis": 6.731e6, "mean_motion": 0.0, "mass": 500.0},
     discretize=_cw_discretize,
     linear=_cw_linear,
+    continuous=_cw_continuous,
     param_docs={
         "mu": "gravitational parameter (m^3/s^2)",
         "semi_major_axis": "target orbit radius a (m); n = sqrt(mu / a^3)",
@@ -105,6 +111,14 @@ def _double_integrator(dims: int) -> Model:
     def discretize(params: Mapping[str, jax.Array], dt: float) -> Step:
         return _linear_step(*linear(params, dt))
 
+    def continuous(params: Mapping[str, jax.Array]) -> tuple[jax.Array, ...]:
+        mass = params["mass"]
+        eye = jnp.eye(dims, dtype=jnp.result_type(mass, float))
+        zero = jnp.zeros_like(eye)
+        A = jnp.block([[zero, eye], [zero, zero]])
+        B = jnp.concatenate([zero, eye]) / mass
+        return A, B, B
+
     return Model(
         id=f"double-integrator-{dims}d",
         summary=f"point mass in {dims}-D: position and velocity, force input in N, exact "
@@ -115,6 +129,7 @@ def _double_integrator(dims: int) -> Model:
         params={"mass": 1.0},
         discretize=discretize,
         linear=linear,
+        continuous=continuous,
         param_docs={"mass": "mass (kg)"},
         disturbance_doc="force (N) added to the input, e.g. wind",
         param_domains={"mass": "positive"},
@@ -140,5 +155,6 @@ SINGLE_INTEGRATOR = Model(
     params={},
     discretize=lambda params, dt: _linear_step(*_single_linear(params, dt)),
     linear=_single_linear,
+    continuous=lambda params: (jnp.zeros((2, 2)), jnp.eye(2), jnp.eye(2)),
     disturbance_doc="velocity (m/s) added to the input, e.g. a current",
 )

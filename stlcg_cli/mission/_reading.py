@@ -49,6 +49,7 @@ PLANNER_KEYS: dict[str, str] = {
     "method": "method",
     "initial_examples": "int>=1",
     "max_rounds": "int>=1",
+    "counterexamples": "int>=1",
     "smoothing": "number>0",
     "tolerance": "number>=0",
     "inner_iterations": "int>=1",
@@ -63,6 +64,7 @@ PLANNER_KEYS: dict[str, str] = {
     "continuation": "boolean",
     "mip_seed": "mip_seed",
     "mip_seed_time_limit": "number>0",
+    "bound_time_limit": "number>0",
 }
 #: The tolerance (relative, in steps) within which the horizon must be a multiple of dt.
 MULTIPLE_TOLERANCE = 1e-9

@@ -18,9 +18,9 @@ from pathlib import Path
 
 from yaml.nodes import MappingNode, Node
 
-from ..dynamics.base import Model
+from ..dynamics.base import DISCRETIZATIONS, Model, euler
 from ..dynamics.registry import get_model
-from ..errors import SpecError
+from ..errors import SpecError, did_you_mean
 from ..limits import HORIZON_STEPS, check_nesting
 from ..stl.parser import (
     resolve_references,
@@ -148,7 +148,8 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
 
     def dynamics(self, node: Node) -> tuple[Model, dict[str, float]]:
         doc = self.doc
-        f = doc.fields(node, "dynamics", ("model", "params"), required=("model",))
+        f = doc.fields(node, "dynamics", ("model", "params", "discretization"),
+                       required=("model",))
         model_node = f["model"][1]
         model_id = doc.string(model_node, "dynamics.model")
         try:
@@ -164,6 +165,18 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
                 if problem is not None:
                     raise self.err(f"dynamics.params.{key}: {problem}, got "
                                    f"{_fmt(params[key])}", value_node)
+        if "discretization" in f:
+            how_node = f["discretization"][1]
+            how = doc.string(how_node, "dynamics.discretization")
+            if how not in DISCRETIZATIONS:
+                raise self.err(f"dynamics.discretization must be one of "
+                               f"{', '.join(DISCRETIZATIONS)}, got '{how}'"
+                               f"{did_you_mean(how, list(DISCRETIZATIONS))}", how_node)
+            if how == "euler":
+                try:
+                    model = euler(model)
+                except SpecError as error:
+                    raise self.err(error.message, how_node) from None
         return model, params
 
     def time(self, node: Node) -> tuple[float, float, int]:

@@ -65,6 +65,9 @@ def mip_seed(
     polished_rho = finite_or_minus_inf(score(polished.theta, examples, mask))
     note = (f"{solved.summary()}; {solved.seconds:.1f} s in all (claimed "
             f"{solved.claimed:.6g}); polished by the optimiser: {polished_rho:.6g}")
+    if mission.cost.quadratic:
+        note += ("; the seed's MILP leaves the quadratic cost out (its objective is the "
+                 "robustness), the optimiser that polishes it minimises it")
     out = MipSeedReport(True, status, note, time.perf_counter() - t0, raw_rho)
     if polished_rho >= raw_rho:
         return out, (polished.theta, polished, polished_rho)

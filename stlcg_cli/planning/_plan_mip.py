@@ -27,7 +27,7 @@ def plan_mip(
     gain: np.ndarray | None,
 ) -> PlanResult:
     """One mixed-integer solve, then the falsifier's verdict on its plan."""
-    from .mip import check_encodable, solve_mip
+    from .mip import QUADRATIC_TANGENTS, check_encodable, solve_mip
 
     start = time.perf_counter()
     check_encodable(mission)
@@ -51,6 +51,11 @@ def plan_mip(
              f"{report.solver}; {report.continuous} continuous and {report.binary} binary "
              f"variables, {report.constraints} constraints; claimed robustness "
              f"{report.claimed_rho:.6g}, re-simulated {min(report.resimulated_rho):.6g}"]
+    if mission.cost.quadratic:
+        notes.append(f"mip: the quadratic cost enters the objective by tangents, "
+                     f"{QUADRATIC_TANGENTS} per weighted square over its variable's range "
+                     f"(under-estimated by at most {report.quadratic_error:.3g}); the cost "
+                     "reported is the exact one")
     if not report.has_solution:
         notes.append("mip: the solver found no solution; the plan file holds the initial "
                      "design")

@@ -11,6 +11,7 @@ import numpy as np
 from ..mission.model import Mission
 from ..verdicts import PlanStatus
 from ._plan_settings import PlannerSettings
+from .bounds import UpperBound
 from .falsify import FalsifyResult
 from .mip import MipReport
 from .search import SearchReport
@@ -48,13 +49,16 @@ class PlanResult:
     compile_seconds: float
     optimise_seconds: float
     total_seconds: float
-    status: PlanStatus  # robust (the worst case found satisfies the spec) | not-robust | failed
+    status: PlanStatus  # robust (the worst case satisfies the spec) | not-robust |
+    #                   infeasible (bound proves no plan exists) | failed
     notes: list[str] = field(default_factory=list)
     mip: MipReport | None = None  # the mixed-integer solve, for method mip
     #: The cost terms at the nominal chi: effort (N s), and the weighted effort, state, input,
     #: terminal and total cost (see ``cost_terms``).
     cost: dict[str, float] = field(default_factory=dict)
     search: SearchReport | None = None  # the global search for the starting design
+    #: the best proven upper bound on the worst-case robustness any design reaches
+    bound: UpperBound | None = None
 
     @property
     def succeeded(self) -> bool:

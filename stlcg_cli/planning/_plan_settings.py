@@ -27,6 +27,8 @@ class PlannerSettings:
     method: str = "cg"
     initial_examples: int = 8
     max_rounds: int = 10
+    #: cg: counterexamples added per round (the worst case, then its runners-up)
+    counterexamples: int = 1
     smoothing: float = 1000.0
     tolerance: float = 0.1
     inner_iterations: int = 500
@@ -47,6 +49,8 @@ class PlannerSettings:
     continuation: bool = True
     mip_seed: str = "auto"
     mip_seed_time_limit: float = 15.0
+    #: the MILP that bounds the robustness any design reaches (proves infeasibility)
+    bound_time_limit: float = 30.0
 
     def falsify_settings(self) -> FalsifySettings:
         return FalsifySettings(
@@ -62,6 +66,7 @@ class PlannerSettings:
             continuation=self.continuation,
             mip_seed=self.mip_seed,
             mip_time_limit=self.mip_seed_time_limit,
+            bound_time_limit=self.bound_time_limit,
             mip_facets=self.mip_facets,
             smoothing=self.smoothing,
             iterations=self.inner_iterations,
@@ -76,6 +81,7 @@ _FROM_MISSION = (
     "method",
     "initial_examples",
     "max_rounds",
+    "counterexamples",
     "smoothing",
     "tolerance",
     "inner_iterations",
@@ -89,6 +95,7 @@ _FROM_MISSION = (
     "continuation",
     "mip_seed",
     "mip_seed_time_limit",
+    "bound_time_limit",
 )
 
 
@@ -107,7 +114,8 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     if settings.objective not in OBJECTIVES:
         raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
                         f"got '{settings.objective}'")
-    for name in ("initial_examples", "max_rounds", "inner_iterations", "dr_examples",
+    for name in ("initial_examples", "max_rounds", "counterexamples", "inner_iterations",
+                 "dr_examples",
                  "adversary_budget", "adversary_restarts", "adversary_iterations"):
         label = _setting_label(name)
         if int(getattr(settings, name)) < 1:
@@ -134,7 +142,8 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
 _OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
             "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
             "smoothing": "--smoothing", "mip_time_limit": "--time-limit",
-            "mip_facets": "--facets", "starts": "--starts"}
+            "mip_facets": "--facets", "starts": "--starts",
+            "bound_time_limit": "--bound-time-limit"}
 
 
 def _setting_label(name: str) -> str:

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..mission.spaces import Theta
+from .bounds import UpperBound
 from .optimize import ThetaResult
 
 
@@ -50,6 +51,8 @@ class SearchReport:
     #: the gate: exact robustness at the nominal chi of the initial design's local optimum for
     #: the nominal chi alone (nan when the search is off)
     gate_rho: float = math.nan
+    #: the upper bound the search proved while its MIP seed ran (None: none was computed)
+    bound: UpperBound | None = None
 
     @property
     def best(self) -> StartScore:

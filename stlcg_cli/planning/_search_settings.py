@@ -38,6 +38,8 @@ class SearchSettings:
     continuation: bool = True
     mip_seed: str = "auto"  # auto: if linear, encodable, HiGHS present, best batch rho <= 0
     mip_time_limit: float = 15.0
+    #: the upper-bound MILP's time limit (runs beside the MIP seed: see ``bounds``)
+    bound_time_limit: float = 30.0
     mip_facets: int = 16
     smoothing: float = 1000.0  # the mission's k: the continuation's last stage
     iterations: int = 500  # optimiser steps per stage
@@ -65,3 +67,5 @@ def validate(settings: SearchSettings) -> None:
         raise SpecError(f"starts must be at least 1, got {settings.starts}")
     if not settings.mip_time_limit > 0:
         raise SpecError(f"mip_seed_time_limit must be positive, got {settings.mip_time_limit}")
+    if not settings.bound_time_limit > 0:
+        raise SpecError(f"bound_time_limit must be positive, got {settings.bound_time_limit}")

@@ -61,6 +61,10 @@ class FalsifyResult:
     constraint_chis: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     constraint_steps: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     constraints_nominal: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: Where the spec's local searches ended, lowest exact robustness first (R, d), and
+    #: that robustness (R,): the runners-up of the worst case, other counterexamples.
+    runner_chis: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    runner_rhos: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def constraints_hold(self) -> bool:
@@ -77,6 +81,20 @@ class FalsifyResult:
     def robust(self) -> bool:
         """The spec's exact robustness > 0 and every constraint margin >= 0 on every chi tried."""
         return bool(self.rho > 0) and self.constraints_hold
+
+    def violating_chis(self, count: int, tolerance: float) -> list[np.ndarray]:
+        """Up to ``count`` chi to learn from: ``violating_chi``, then the runners-up that
+        violate the spec, each more than ``tolerance`` from those already taken."""
+        first = self.violating_chi()
+        if first is None:
+            return []
+        out = [first]
+        for chi, rho in zip(self.runner_chis, self.runner_rhos):
+            if len(out) >= count:
+                break
+            if rho <= 0 and all(np.linalg.norm(chi - c) > tolerance for c in out):
+                out.append(np.asarray(chi))
+        return out
 
     def violating_chi(self) -> np.ndarray | None:
         """The chi to learn from: the spec's worst case if it fails, else the chi of the most
@@ -101,6 +119,8 @@ class _Found(NamedTuple):
     chis: jax.Array  # (n_c, d) and where it occurs
     steps: jax.Array  # (n_c,) the time step of that margin
     nominal_margins: jax.Array  # (n_c,) the margins at the nominal chi
+    runner_chis: jax.Array  # (restarts, d) the spec's local searches' ends, lowest first
+    runner_rhos: jax.Array  # (restarts,)
 
 
 register_output(_Found, "stlplan.Found")  # a kept lowering returns it (see ``_lowerings``)
@@ -203,6 +223,8 @@ class Falsifier:
             else:
                 steps = jnp.zeros((0,), int)
             nominal_v = problem.values_exact(theta, nominal)
+            spec_v = nan_low(local_v[:restarts, 0])
+            ranked = jnp.argsort(spec_v)
             return _Found(
                 chi,
                 values[0],
@@ -214,6 +236,8 @@ class Falsifier:
                 chis[1:],
                 steps,
                 nominal_v[1:],
+                local_chi[:restarts, 0][ranked],
+                spec_v[ranked],
             )
 
         self._jitted = jax.jit(search, compiler_options=loop_options())
@@ -265,4 +289,6 @@ class Falsifier:
             constraint_chis=np.asarray(found.chis, float),
             constraint_steps=np.asarray(found.steps, int),
             constraints_nominal=np.asarray(found.nominal_margins, float),
+            runner_chis=np.asarray(found.runner_chis, float),
+            runner_rhos=np.asarray(found.runner_rhos, float),
         )

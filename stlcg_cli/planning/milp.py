@@ -12,7 +12,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -177,8 +177,14 @@ class Milp:
         threads: int | None = None,
         log: bool = False,
         mip_start: Mapping[int, float] | None = None,
+        interrupt: Callable[[float, float], bool] | None = None,
     ) -> MilpSolution:
-        """Solve with HiGHS; see ``MilpSolution`` for what comes back."""
+        """Solve with HiGHS; see ``MilpSolution`` for what comes back.
+
+        ``mip_start``: values of some variables (HiGHS completes them into a first solution
+        if it can). ``interrupt(primal, dual)``: asked as the search goes, with the best
+        solution's objective and the bound so far (in the builder's sense); True stops it.
+        """
         highspy = import_highs()
         with _stdout_to_stderr():
             h = highspy.Highs()
@@ -216,6 +222,13 @@ class Milp:
                 highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
                 for i in self.integer
             ]
+        if interrupt is not None:
+            def ask(event: Any) -> None:
+                out = event.data_out
+                if interrupt(float(out.mip_primal_bound), float(out.mip_dual_bound)):
+                    event.interrupt()
+
+            h.cbMipInterrupt.subscribe(ask)
         start = time.perf_counter()
         with _stdout_to_stderr():
             h.passModel(lp)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -55,6 +55,8 @@ class MipReport:
     examples: int
     solver: str
     norm_error: str
+    #: the most the tangents under-estimate the quadratic cost (0 without one)
+    quadratic_error: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         from ..io import finite_or_none
@@ -72,6 +74,9 @@ class MipPlan:
     report: MipReport
 
 
+#: Tangents per weighted square of the quadratic cost (see ``_Builder.quadratic_cost``).
+QUADRATIC_TANGENTS = 9
+
 #: How far inside its bounds the MILP keeps a hard constraint, so that the solver's
 #: feasibility tolerance (about 1e-7) never leaves a plan a hair outside.
 CONSTRAINT_SLACK = 1e-5
@@ -81,8 +86,8 @@ def check_encodable(mission: Mission, *, ignore_quadratic: bool = False) -> None
     """Refuse, before any work, a mission the MILP cannot represent (SpecError: exit 2).
 
     Hard constraints are rows of the MILP (a predicate the encoder cannot represent is
-    refused when the program is built). ``ignore_quadratic`` accepts quadratic costs and
-    leaves them out of the objective (for a seed that another optimiser refines)."""
+    refused when the program is built); quadratic costs enter the objective by tangents
+    (``QUADRATIC_TANGENTS``). ``ignore_quadratic`` is kept for callers that leave them out."""
     model = mission.model
     if model.linear is None:
         raise SpecError(f"the mixed-integer baseline needs linear dynamics; model "
@@ -90,10 +95,6 @@ def check_encodable(mission: Mission, *, ignore_quadratic: bool = False) -> None
     if mission.design.kind == "tracking" and mission.design.actuator_limits:
         raise SpecError("the mixed-integer baseline cannot encode design.actuator_limits "
                         "(saturation inside the loop is not linear); use cg, dr or nominal")
-    if mission.cost.quadratic and not ignore_quadratic:
-        raise SpecError("the mixed-integer baseline's objective is linear: it cannot use "
-                        "cost.state_weights, input_weights or terminal_weights; use cg, dr or "
-                        "nominal")
     space = design_space(mission)
     for key in space.init:
         if key == "K":
@@ -134,6 +135,8 @@ def solve_mip(
     tube: tuple[Mapping[str, np.ndarray], float] | None = None,
     robust: bool = False,
     relax: bool = False,
+    effort: bool = True,
+    interrupt: Callable[[float, float], bool] | None = None,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
@@ -155,16 +158,22 @@ def solve_mip(
     tops = [builder.example(np.asarray(chi, float)) for chi in np.atleast_2d(examples)]
     rho = builder.robustness_variable(tops)
     milp = builder.milp
-    weight = float(mission.cost.effort_weight) * mission.dt / len(tops)
+    weight = float(mission.cost.effort_weight) * mission.dt / len(tops) if effort else 0.0
     objective = LinExpr() if rho is None else LinExpr.var(rho)
     for e in builder.effort_vars:
         objective = objective - weight * LinExpr.var(e)
+    quadratic_error = 0.0
+    if effort and not ignore_quadratic and mission.cost.quadratic:
+        terms, quadratic_error = builder.quadratic_cost()
+        objective = objective - terms * (1.0 / len(tops))
+        quadratic_error /= len(tops)
     milp.set_objective(objective, maximize=True)
     build_seconds = time.perf_counter() - build_start
 
     solution = milp.solve(time_limit=time_limit, seed=seed, relative_gap=relative_gap,
                           feasibility_tolerance=feasibility_tolerance,
-                          mip_start=None if start is None else builder.start_values(start))
+                          mip_start=None if start is None else builder.start_values(start),
+                          interrupt=interrupt)
     theta = builder.theta(solution)
     claimed = math.nan
     if solution.values is not None:  # there is a solution
@@ -193,6 +202,7 @@ def solve_mip(
                     f"is over- or under-estimated by at most a factor cos(pi/{facets})^(d-1) "
                     f"= {math.cos(math.pi / facets) ** 2:.5f} for d = 3, always "
                     "in the direction that keeps the MILP's robustness a lower bound"),
+        quadratic_error=quadratic_error,
     )
     return MipPlan(theta, report)
 
@@ -406,6 +416,39 @@ class _Builder:
         spread = np.abs(jac) @ half
         spread = spread * (1 + 1e-9) + 1e-12  # rounding
         return {name: spread[:, i] for i, name in enumerate(names)}
+
+    def quadratic_cost(self) -> tuple[LinExpr, float]:
+        """The mission's quadratic cost summed over every example, by tangents: each weighted
+        square w (v - r)^2 is a variable t >= 0 above ``QUADRATIC_TANGENTS`` tangents of the
+        square, evenly spaced over v's range, so t = max of the tangents at the optimum,
+        which under-estimates the square by at most (spacing / 2)^2. The cost (an
+        expression to subtract) and the largest total under-estimate."""
+        cost, model, milp = self.mission.cost, self.model, self.milp
+        dt = self.mission.dt
+        total, error = LinExpr(), 0.0
+        for x, u in self.traces:
+            steps = x.shape[0] - 1
+            weighted: list[tuple[int, float, float]] = []  # (variable, weight, target)
+            for i, name in enumerate(model.states):
+                q = float(cost.state_weights.get(name, 0.0))
+                p = float(cost.terminal_weights.get(name, 0.0))
+                r = float(cost.state_targets.get(name, 0.0))
+                weighted += [(int(x[k, i]), dt * q, r) for k in range(steps) if q]
+                if p:
+                    weighted.append((int(x[steps, i]), p, r))
+            for j, name in enumerate(model.inputs):
+                s = float(cost.input_weights.get(name, 0.0))
+                weighted += [(int(u[k, j]), dt * s, 0.0) for k in range(steps) if s]
+            for var, w, r in weighted:
+                lo, hi = milp.lower[var] - r, milp.upper[var] - r
+                points = np.linspace(lo, hi, QUADRATIC_TANGENTS)
+                t = milp.var(0.0, max(lo * lo, hi * hi))
+                for a in points:  # t >= 2 a e - a^2, e = v - r
+                    milp.at_most(LinExpr.var(var, 2.0 * a) - LinExpr.var(t),
+                                 float(a * a + 2.0 * a * r))
+                total = total + LinExpr.var(t, w)
+                error += w * ((hi - lo) / (2 * (QUADRATIC_TANGENTS - 1))) ** 2
+        return total, error
 
     def _narrow_to_tube(self, x: np.ndarray, chi: np.ndarray) -> None:
         """Keep every state within a fraction of its range of the reference design's

@@ -101,6 +101,8 @@ def plan_document(result: PlanResult) -> dict[str, Any]:
         doc["mip"] = result.mip.as_dict()
     if result.search is not None:
         doc["search"] = result.search.as_dict()
+    if result.bound is not None:
+        doc["upper_bound"] = result.bound.as_dict()
     return doc
 
 

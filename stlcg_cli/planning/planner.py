@@ -39,6 +39,7 @@ from ..mission.model import Mission
 from ..mission.simulate import initial_theta
 from ..mission.spaces import Theta
 from ..verdicts import PlanStatus
+from ._infeasible import infeasible_result, judge_nominal
 from ._plan_mip import plan_mip
 from ._plan_report import constraint_notes as constraint_notes
 from ._plan_report import cost_terms as cost_terms
@@ -49,6 +50,7 @@ from ._plan_settings import METHODS as METHODS
 from ._plan_settings import PlannerSettings as PlannerSettings
 from ._plan_settings import settings_dict as settings_dict
 from ._plan_settings import settings_for as settings_for
+from .bounds import UpperBound, interval_bound, milp_bound, summary, tighter
 from .constraints import check_initial_feasibility
 from .falsify import Falsifier, FalsifyResult, FalsifySettings
 from .optimize import SteppedOptimizerFn, ThetaResult, make_theta_optimizer
@@ -72,7 +74,8 @@ def plan(
     mission's initial K) are for method mip only.
     """
     if settings.method == "mip":
-        return plan_mip(mission, settings, seed, progress, mip_examples, mip_gain)
+        return with_bound(plan_mip(mission, settings, seed, progress, mip_examples, mip_gain),
+                          interval_bound(mission))
     start = time.perf_counter()
     check_initial_feasibility(mission)
     rng = np.random.default_rng(seed)
@@ -80,6 +83,12 @@ def plan(
     space = problem.chi
     dtype = jnp.float64 if jax.config.read("jax_enable_x64") else jnp.float32
     theta = initial_theta(mission, dtype)
+    # What no design changes first (a start inside an obstacle): a bound below zero proves
+    # that no plan exists, before any optimisation.
+    bound = interval_bound(mission)
+    if bound.proves_infeasible:
+        return infeasible_result(mission, settings, seed, problem, theta,
+                                 judge_nominal(problem, theta), bound, started=start)
     # Without exogenous parameters there is one chi (of size 0): plan it as the nominal
     # method does, whatever the method asked for.
     single = settings.method != "cg" or space.size == 0
@@ -89,7 +98,7 @@ def plan(
         capacity, rounds = 1, 1
     elif settings.method == "cg":
         first = sample_uniform(space, rng, settings.initial_examples)
-        capacity = settings.initial_examples + settings.max_rounds
+        capacity = settings.initial_examples + settings.max_rounds * settings.counterexamples
         rounds = settings.max_rounds
     elif settings.method == "dr":
         first = sample_uniform(space, rng, settings.dr_examples)
@@ -156,6 +165,12 @@ def plan(
         falsifier = (building.result() if building is not None
                      else falsifier_for(problem, settings.falsify_settings(), theta))
         compile_seconds += time.perf_counter() - waiting
+    bound = tighter(bound, begin.report.bound)
+    if bound.proves_infeasible:  # proven while the search's MIP seed ran
+        return infeasible_result(mission, settings, seed, problem, theta,
+                                 falsifier(theta, rng), bound, started=start,
+                                 search=begin.report, compile_seconds=compile_seconds,
+                                 optimise_seconds=search_seconds)
 
     # cg's second chance: the round after which a search skipped by its gate runs after all
     second_chance = max(2, rounds // 2) if not single and rounds >= 3 else rounds + 1
@@ -196,17 +211,19 @@ def plan(
             progress(entry)
         if worst.robust or single:
             break
-        learn = worst.violating_chi()
-        if learn is None:  # unreachable: a plan that is not robust has a chi to learn from
+        learned = worst.violating_chis(settings.counterexamples, settings.tolerance)
+        if not learned:  # unreachable: a plan that is not robust has a chi to learn from
             break
+        learn = learned[0]
         if previous is not None and np.linalg.norm(learn - previous) <= settings.tolerance:
             notes.append(f"round {r}: the worst case repeated (within {settings.tolerance}) "
                          "while still violating the spec or a constraint; continuing")
         previous = learn
-        if count < capacity:
-            buffer[count] = learn
-            counterexample[count] = True
-            count += 1
+        for chi in learned:
+            if count < capacity:
+                buffer[count] = chi
+                counterexample[count] = True
+                count += 1
         score = min(worst.rho, worst.worst_margin)
         stalled = has_stalled(stuck, (score, objective))
         stuck = (score, objective)
@@ -250,6 +267,16 @@ def plan(
     else:
         status = PlanStatus.ROBUST if worst.robust else PlanStatus.NOT_ROBUST
     notes.extend(constraint_notes(worst, mission.dt))
+    if status == PlanStatus.NOT_ROBUST:
+        # say whether a plan can exist at all: the MILP's bound, if the search did not run it
+        if begin.report.bound is None:
+            bound = tighter(bound, milp_bound(mission, time_limit=settings.bound_time_limit,
+                                              facets=settings.mip_facets, seed=seed))
+        if bound.proves_infeasible:
+            status = PlanStatus.INFEASIBLE
+            notes.append(f"no plan exists: {bound.blocking or summary(bound)}")
+        else:
+            notes.append(summary(bound))
     return PlanResult(
         mission=mission,
         settings=settings,
@@ -269,7 +296,17 @@ def plan(
         notes=notes,
         cost=cost_terms(problem, theta),
         search=begin.report,
+        bound=bound,
     )
+
+
+def with_bound(result: PlanResult, bound: UpperBound) -> PlanResult:
+    """``result`` with ``bound`` recorded; a plan that is not robust becomes infeasible if
+    the bound proves that no plan exists."""
+    if bound.proves_infeasible and result.status == PlanStatus.NOT_ROBUST:
+        return replace(result, status=PlanStatus.INFEASIBLE, bound=bound, notes=[
+            *result.notes, f"no plan exists: {bound.blocking or summary(bound)}"])
+    return replace(result, bound=bound)
 
 
 #: The step scales a round retries at, in turn, while its optimisation has not improved on

@@ -58,6 +58,7 @@ from ._search_settings import LossAtFn as LossAtFn
 from ._search_settings import OptimizerFn as OptimizerFn
 from ._search_settings import SearchSettings as SearchSettings
 from ._search_settings import validate as validate
+from .bounds import PendingBound, UpperBound, milp_applies, summary
 from .optimize import ThetaResult
 from .problem import Problem
 from .programs import kept
@@ -86,9 +87,10 @@ def search_start(
     gate = [math.nan]
 
     def report(ran: bool, reason: str, scores: list[StartScore], winner: int,
-               mip: MipSeedReport | None = None) -> SearchReport:
+               mip: MipSeedReport | None = None, bound: UpperBound | None = None
+               ) -> SearchReport:
         return SearchReport(settings.mode, ran, reason, count, schedule, int(settings.iterations),
-                            scores, winner, mip, time.perf_counter() - start, gate[0])
+                            scores, winner, mip, time.perf_counter() - start, gate[0], bound)
 
     if settings.mode == "off":
         return Start(theta0, None, report(False, "off: the planner starts from the initial "
@@ -127,8 +129,15 @@ def search_start(
     # The mixed-integer seed first, where it applies: it is global over the disjuncts and
     # cheap on the small linear problems where the local optimum fails; the multi-start
     # batch then runs only if the seed did not already satisfy every example.
+    # Beside it, on the spare core, the MILP that bounds what any design reaches: where the
+    # local optimum fails, the spec may have no plan at all, and this proves it.
     mip_report = None
+    bound: UpperBound | None = None
     if settings.mip_seed == "on" or (settings.mip_seed == "auto" and local_rho <= 0):
+        pending = (PendingBound(problem.mission, time_limit=settings.bound_time_limit,
+                                facets=settings.mip_facets, seed=seed)
+                   if settings.mip_seed == "auto" and milp_applies(problem.mission) is None
+                   else None)
         mip_report, candidate = mip_seed(problem, settings, theta0, examples, mask,
                                           optimizer, score, seed)
         if candidate is not None:
@@ -136,6 +145,15 @@ def search_start(
             scores.append(StartScore(len(scores), "mip", rho_mip))
             thetas.append(theta_mip)
             results.append(result_mip)
+        if pending is not None:
+            if max(sc.rho for sc in scores) > 0:  # a plan satisfies the examples
+                pending.cancel()
+            bound = pending.result()
+        if bound is not None and bound.proves_infeasible:
+            best = int(np.argmax([sc.rho for sc in scores]))
+            return Start(thetas[best], results[best], report(
+                False, f"no plan exists: {bound.blocking or summary(bound)}", scores, best,
+                mip_report, bound))
 
     # Without continuation the initial design's batch run would repeat "local" exactly, so
     # the batch holds only the drawn starts.
@@ -164,5 +182,5 @@ def search_start(
     if settings.mode == "always":
         reason = f"always (that local optimum's nominal robustness: {local_nominal:.6g})"
     return Start(thetas[winner], results[winner],
-                 report(ran, reason, scores, winner, mip_report))
+                 report(ran, reason, scores, winner, mip_report, bound))
 

@@ -77,6 +77,11 @@ class BoxRegion:
         )
         return ast.BinaryOp("-", inner, outer, span)
 
+    def surrogate_stretch(self) -> float:
+        """The most the distance outside the box exceeds -(the surrogate): sqrt(d), at a
+        corner (the excess vector's norm against its largest component)."""
+        return math.sqrt(len(self.bounds))
+
     def affine_surrogate(self, span: ast.Span | None = None) -> ast.Expr:
         """min over the faces of the face margin: the signed distance inside the box, and
         -(the largest per-axis excess) outside it, which is >= -(the Euclidean distance).
@@ -200,6 +205,23 @@ class PolygonRegion:
         inner = ast.Call("max", (ast.Call("min", tuple(margins), span), _num(0.0, span)), span)
         twice = ast.BinaryOp("*", _num(2.0, span), inner, span)
         return ast.BinaryOp("-", twice, ast.Call("min", tuple(segments), span), span)
+
+    def surrogate_stretch(self) -> float:
+        """The most the distance outside the polygon exceeds -(the surrogate): near a vertex
+        whose adjacent outward normals are phi apart, the larger half-plane distance is at
+        least cos(phi / 2) times the distance; 1 / cos(phi / 2) for the largest phi."""
+        verts = self.counterclockwise()
+        normals = []
+        for j, (ax, ay) in enumerate(verts):
+            bx, by = verts[(j + 1) % len(verts)]
+            length = math.hypot(bx - ax, by - ay)
+            normals.append(((by - ay) / length, -(bx - ax) / length))
+        worst = 1.0
+        for j in range(len(normals)):
+            (px, py), (qx, qy) = normals[j - 1], normals[j]
+            phi = math.acos(max(-1.0, min(1.0, px * qx + py * qy)))
+            worst = max(worst, 1.0 / max(math.cos(phi / 2), 1e-12))
+        return worst
 
     def affine_surrogate(self, span: ast.Span | None = None) -> ast.Expr:
         """min over the edges of the edge's half-plane distance: the signed distance inside,
