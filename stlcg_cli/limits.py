@@ -28,6 +28,7 @@ CHI_ROWS = 100_000
 COUNTS = {
     "initial_examples": 10_000,
     "max_rounds": 1_000,
+    "counterexamples": 100,
     "inner_iterations": 1_000_000,
     "adversary_iterations": 100_000,
     "adversary_budget": 1_000_000,

@@ -162,3 +162,25 @@ def test_planner_judges_the_mip_plan_with_the_falsifier(reach_avoid):
     assert (result.status == "robust") == (result.worst.rho > 0)
     # the nominal plan is tuned to the nominal start only: the adversary does at least as well
     assert result.worst.rho <= result.mip.resimulated_rho[0] + 1e-9
+
+
+def test_quadratic_costs_enter_the_objective_by_tangents(reach_avoid):
+    from stlcg_cli.mission.loader import parse_mission as parse
+    from stlcg_cli.planning.problem import make_problem
+
+    text = reach_avoid.text
+    costly = parse(text.rstrip() + "\ncost:\n  input_weights: {vx: 5.0, vy: 5.0}\n",
+                   "costly.yaml")
+    problem = make_problem(costly, 100.0)
+    chi = problem.chi.nominal
+    free = solve_mip(reach_avoid, chi[None], time_limit=30)
+    paid = solve_mip(costly, chi[None], time_limit=30)
+    assert paid.report.has_solution and 0 < paid.report.quadratic_error < 1.0
+
+    def cost(theta):
+        th = {k: jnp.asarray(v) for k, v in theta.items()}
+        return float(jnp.sum(problem.quadratic(th, jnp.asarray(chi))))
+
+    # the weighted inputs are minimised: far below the unweighted plan's, at some robustness
+    assert cost(paid.theta) < 0.5 * cost(free.theta)
+    assert paid.report.claimed_rho > 0

@@ -212,3 +212,30 @@ def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypa
         planner_mod.optimise_round(_stepped_fake(table, calls), {"u": jnp.zeros(2)},
                                    jnp.zeros((1, 1)), jnp.ones(1, bool), speculate=False)
         assert calls == expected
+
+
+def test_more_counterexamples_per_round_are_distinct_and_violating():
+    import numpy as np
+
+    from stlcg_cli.planning.falsify import FalsifyResult
+
+    result = FalsifyResult(
+        chi=np.array([0.0, 0.0]), rho=-1.0, rho_smooth=-1.0, formulas=np.zeros(1),
+        rho_nominal=0.1, effort_nominal=0.0, evaluated=1, seconds=0.0,
+        runner_chis=np.array([[0.0, 0.05], [1.0, 0.0], [1.0, 0.01], [2.0, 2.0], [3.0, 0.0]]),
+        runner_rhos=np.array([-1.0, -0.5, -0.4, 0.2, -0.1]))
+    picked = result.violating_chis(3, tolerance=0.1)
+    assert [list(c) for c in picked] == [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]
+    assert len(result.violating_chis(1, 0.1)) == 1
+    holds = FalsifyResult(chi=np.zeros(2), rho=0.5, rho_smooth=0.5, formulas=np.zeros(1),
+                          rho_nominal=0.5, effort_nominal=0.0, evaluated=1, seconds=0.0,
+                          runner_chis=np.zeros((1, 2)), runner_rhos=np.array([-1.0]))
+    assert holds.violating_chis(3, 0.1) == []
+
+
+def test_counterexamples_per_round_is_a_checked_setting(mission):
+    from stlcg_cli.errors import SpecError
+
+    assert settings_for(mission, {"counterexamples": 3}).counterexamples == 3
+    with pytest.raises(SpecError, match="counterexamples .* must be at least 1"):
+        settings_for(mission, {"counterexamples": 0})
