@@ -10,9 +10,10 @@ import tomllib
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-#: Distributions whose version decides the lint or type verdict: the checkers, the stubs they
-#: read, and mypy's own parser and runtime.
-JUDGES = ("ruff", "mypy", "ast-serialize", "librt", "types-pyyaml")
+#: Distributions whose version decides the lint, type or documentation verdict: the checkers,
+#: the stubs they read, mypy's own parser and runtime, and what `mkdocs build --strict` runs.
+JUDGES = ("ruff", "mypy", "ast-serialize", "librt", "types-pyyaml", "mkdocs", "mkdocs-material",
+          "mkdocstrings", "mkdocstrings-python", "griffelib", "pymdown-extensions")
 
 
 def normalise(name: str) -> str:
