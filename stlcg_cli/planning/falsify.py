@@ -46,6 +46,9 @@ class FalsifySettings:
 
 @dataclass(frozen=True)
 class FalsifyResult:
+    """What one falsifier run found: the worst chi for the spec and its exact robustness, the
+    robustness of each named formula there, and each hard constraint's lowest margin."""
+
     chi: np.ndarray  # the worst chi found for the spec
     rho: float  # its exact robustness
     rho_smooth: float

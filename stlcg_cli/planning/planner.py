@@ -66,7 +66,14 @@ def plan(
     mip_examples: np.ndarray | None = None,
     mip_gain: np.ndarray | None = None,
 ) -> PlanResult:
-    """Run the chosen method on the mission; see the module docstring.
+    """Plan for ``mission`` with ``settings.method`` (cg, dr, nominal or mip) and ``seed``.
+
+    cg draws ``initial_examples`` chi, then each round optimises theta over all examples and
+    asks the falsifier for the worst chi, until that worst case has positive exact robustness
+    (status ``PlanStatus.ROBUST``) or ``max_rounds`` have run (``NOT_ROBUST``); the global
+    search for a starting design runs first when ``settings.search`` asks for it. dr and
+    nominal optimise one round to convergence; mip solves one mixed-integer program. Every
+    plan is judged by the same falsifier. ``progress`` is called after each round.
 
     ``mip_examples`` (rows of chi, default the nominal one) and ``mip_gain`` (default the
     mission's initial K) are for method mip only.

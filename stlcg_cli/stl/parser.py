@@ -53,13 +53,13 @@ def parse_formula(
 
     ``formulas`` maps names to already-parsed formulas that the text may refer to by name
     (``reach and speed_limit``); references to them are replaced by the formulas themselves.
-    With ``resolve=False`` references stay as :class:`ast.FormulaRef` nodes (for callers that
-    order named formulas by their dependencies first). ``regions`` maps names to
-    :mod:`~stlcg_cli.stl.regions` objects (or their mission-file form, e.g.
-    ``{"ball": {"center": {"px": 0, "py": 0}, "radius": 1}}``) for ``inside(...)`` and
+    With ``resolve=False`` references stay as ``ast.FormulaRef`` nodes (for callers that
+    order named formulas by their dependencies first). ``regions`` maps names to region
+    objects (a loaded ``Mission``'s ``regions``) or their mission-file form, e.g.
+    ``{"ball": {"center": {"px": 0, "py": 0}, "radius": 1}}``, for ``inside(...)`` and
     ``outside(...)``; ``groups`` maps names to lists of region names, group names and lists for
     ``forall`` / ``exists``. Both are expanded away here: the result holds only plain
-    predicates and Boolean and temporal operators. Raises :class:`SpecError` with line, column
+    predicates and Boolean and temporal operators. Raises ``SpecError`` with line, column
     and a caret for any problem.
     """
     from .desugar import make_regions, resolve_groups
@@ -155,7 +155,7 @@ def resolve_references(
     text: str | None = None,
     source: str | None = None,
 ) -> ast.Formula:
-    """Replace each :class:`ast.FormulaRef` by the named formula; unknown names are errors."""
+    """Replace each ``ast.FormulaRef`` by the named formula; unknown names are errors."""
     if isinstance(node, ast.FormulaRef):
         if node.name in formulas:
             return formulas[node.name]
