@@ -139,11 +139,12 @@ def solve_staged(
                              relative_gap=relative_gap, ignore_quadratic=True, surrogates=True,
                              constraint_slack=constraint_slack, robust=robust, coarsen=coarsen,
                              start=around, tube=tube)
-        except NotEncodableError as err:
+        except NotEncodableError:
             if not robust:
                 raise
             # a norm under the box (a ball, norm() in the spec): plan for the nominal chi
-            robust, why = False, err.message
+            robust, why = False, ("a predicate takes a norm (a ball, or norm() in the spec), "
+                                  "whose worst case over the box is not affine")
             return solve(stage, limit, coarsen, around)
         value = plan.report.claimed_rho if plan.report.has_solution else -math.inf
         stages.append(Stage(stage, coarsen, plan.report.status, value, plan.report.binary,

@@ -96,8 +96,9 @@ def test_every_command_reports_a_failing_plan_with_exit_1(bad_plan):
 
 
 def test_feasibility_wins_over_the_spec(workdir):
-    # The arena edge at 0.5 leaves the target out of reach: the exact penalty keeps the plan
-    # inside the arena and gives up the spec, and the plan is reported not robust.
+    # The arena edge at 0.5 leaves the target out of reach: the spec on the intervals the
+    # constraint allows (px <= 0.5, so d >= 0.5 > 0.3) proves before any planning that no
+    # design satisfies it: the plan is reported infeasible (exit 1, as not robust).
     path = workdir / "tight.yaml"
     path.write_text(NOMINAL.replace("bounds: [null, 0.95]", "bounds: [null, 0.5]")
                     .replace("name: no-uncertainty", "name: tight"))
@@ -106,7 +107,9 @@ def test_feasibility_wins_over_the_spec(workdir):
     assert result.exit_code == 1, result.output
     assert "constraint arena (px)" in result.stdout
     doc = json.loads(out.read_text())
-    assert doc["status"] == "not-robust" and doc["worst_case"]["rho_exact"] < 0
+    assert doc["status"] == "infeasible" and doc["worst_case"]["rho_exact"] < 0
+    assert doc["upper_bound"]["infeasible"] and doc["upper_bound"]["method"] == "interval"
+    assert doc["upper_bound"]["value"] == pytest.approx(0.3 - 0.5)
     assert doc["constraints"]["arena"]["satisfied"]
     result = run("falsify", out, "--json")
     assert result.exit_code == 1

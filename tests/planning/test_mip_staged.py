@@ -100,5 +100,5 @@ def test_a_norm_under_the_box_falls_back_to_the_nominal_encoding():
         "radius: 1}}")
     m = parse_mission(text)
     solved = solve_staged(m, make_problem(m, 100.0).chi.nominal, time_limit=30)
-    assert not solved.robust and "norm" in solved.why_nominal
+    assert not solved.robust and "a norm" in solved.why_nominal
     assert solved.theta is not None

@@ -89,5 +89,5 @@ def test_falsify_plan_reports_the_worst_chi_it_found(loaded):
 def test_every_verdict_and_status_has_one_exit_code():
     assert set(EXIT_CODES) == set(sp.Verdict) | set(sp.PlanStatus)
     assert [exit_code(v) for v in sp.Verdict] == [0, 0, 1, 4]
-    assert [exit_code(s) for s in sp.PlanStatus] == [0, 1, 3]
+    assert [exit_code(s) for s in sp.PlanStatus] == [0, 1, 1, 3]  # infeasible: 1, as violated
     assert f"{sp.Verdict.CERTIFIED}" == str(sp.Verdict.CERTIFIED) == "certified"
