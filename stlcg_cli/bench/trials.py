@@ -23,6 +23,7 @@ if TYPE_CHECKING:
 #: Method labels of the paper's comparison: planner method plus overrides.
 METHODS: dict[str, tuple[str, dict[str, Any]]] = {
     "cg": ("cg", {}),
+    "cg2": ("cg", {"counterexamples": 2}),  # two counterexamples per round
     "dr32": ("dr", {"dr_examples": 32}),
     "dr64": ("dr", {"dr_examples": 64}),
     "nominal": ("nominal", {}),

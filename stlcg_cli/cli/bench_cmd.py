@@ -27,8 +27,9 @@ def bench(
                        "(default: stlpy's example's).")] = None,
     size: Annotated[int | None, typer.Option(help="The family's size: target groups, stones "
                     "or key/door pairs (default: stlpy's example's).")] = None,
-    methods: Annotated[str | None, typer.Option(help="Comma-separated: cg, dr32, dr64, "
-                       "nominal, mip (default cg,dr32,dr64,nominal; cg with --family).")]
+    methods: Annotated[str | None, typer.Option(help="Comma-separated: cg, cg2 (two "
+                       "counterexamples per round), dr32, dr64, nominal, mip (default "
+                       "cg,dr32,dr64,nominal; cg with --family).")]
     = None,
     seeds: Annotated[str | None, typer.Option(help="Planner seeds, e.g. 0-49 or 0,3,7-9 "
                      "(default 0-9; 0 with --family).")] = None,
