@@ -322,6 +322,22 @@ class ToAst(Transformer_NonRecursive[Token, Built]):
         return ast.Until(_with_default(interval), self._formula(a, "'until'"),
                          self._formula(b, "'until'"), span_of(meta))
 
+    def strict_until(self, meta: Meta, a: Built, interval: ast.Interval | None, b: Built
+                     ) -> ast.Formula:
+        """stlpy's until, ``a Us[lo, hi] b``: b at some t' in t + [lo, hi] and a at every
+        sample of t + [lo, t'), not at t' itself. Sugar for ``F[lo, lo] ((a or b) U[0, hi -
+        lo] b)``: with a or b in place of a, the non-strict until's demand at t' is met by b
+        there, and before the first sample where b holds, a or b is a (see docs)."""
+        span = span_of(meta)
+        window = _with_default(interval)
+        phi = self._formula(a, "'strict_until'")
+        psi = self._formula(b, "'strict_until'")
+        rest = ast.Interval(0.0, window.hi - window.lo, window.span)
+        chain = ast.Until(rest, ast.Or((phi, psi), span), psi, span)
+        if window.lo == 0:
+            return chain
+        return ast.Eventually(ast.Interval(window.lo, window.lo, window.span), chain, span)
+
     def release(self, meta: Meta, a: Built, interval: ast.Interval | None, b: Built
                 ) -> ast.Release:
         return ast.Release(_with_default(interval), self._formula(a, "'release'"),
