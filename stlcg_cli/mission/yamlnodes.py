@@ -248,6 +248,8 @@ class Document:
         if not isinstance(node, MappingNode):
             raise self.error(f"{what} must be a mapping, got {self.describe(node, what)}", node)
         self._check_collection_tag(node, what)
+        given = {id(k) for k, _ in node.value
+                 if not (isinstance(k, ScalarNode) and k.tag == _MERGE)}
         try:
             self._constructor.flatten_mapping(node)  # '<<' merge keys, as safe_load does
         except ConstructorError as err:
@@ -258,6 +260,8 @@ class Document:
                 f"{what}: {err.problem}", text=self.text, line=line, column=column,
                 source=self.source,
             ) from None
+        if len(given) != len(node.value):
+            _drop_overridden(node, given)
         out: list[tuple[str, Node, Node]] = []
         seen: dict[str, Node] = {}
         for key_node, value_node in node.value:
@@ -317,6 +321,24 @@ class Document:
             noun = "key" if len(missing) == 1 else "keys"
             raise self.error(f"{what} is missing the required {noun} {keys}", node)
         return out
+
+
+def _drop_overridden(node: MappingNode, given: set[int]) -> None:
+    """After ``flatten_mapping``: drop each merged entry whose key the mapping gives itself or a
+    later merged mapping gives again, as YAML's merge keys mean (and ``safe_load`` builds),
+    so that ``{<<: *defaults, dt: 0.5}`` overrides ``dt``. Keys the mapping itself gives twice
+    stay, to be reported as duplicates."""
+    own = {k.value for k, _ in node.value if id(k) in given and isinstance(k, ScalarNode)}
+    kept: list[tuple[Node, Node]] = []
+    merged: set[object] = set()
+    for key_node, value_node in reversed(node.value):
+        if id(key_node) not in given:
+            key = key_node.value if isinstance(key_node, ScalarNode) else id(key_node)
+            if key in own or key in merged:
+                continue
+            merged.add(key)
+        kept.append((key_node, value_node))
+    node.value = kept[::-1]
 
 
 def join(path: str, key: str) -> str:
