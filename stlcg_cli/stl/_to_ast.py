@@ -18,7 +18,16 @@ from lark.tree import Meta
 from ..errors import SpecError, did_you_mean
 from . import ast
 from ._spans import located, span_of, token_span
-from ._surface import REGION_TESTS, binder, domain_call, region_test
+from ._surface import (
+    AGENT_FUNCTIONS,
+    REGION_TESTS,
+    Binder,
+    agent_call,
+    binder,
+    domain_call,
+    domain_name,
+    region_test,
+)
 from ._units import check_unit, to_seconds
 
 #: Formula nodes as the transformer builds them: the AST's, plus regions and quantifiers.
@@ -176,12 +185,14 @@ class ToAst(Transformer_NonRecursive[Token, Built]):
         span = span_of(meta)
         if fname in REGION_TESTS:
             return region_test(fname, span, args or [], self._err)
+        if fname in AGENT_FUNCTIONS:
+            return agent_call(fname, span, [sealed(a) for a in args or []], self._err)
         if fname not in ast.FUNCTIONS:
             raise self._err(
                 f"unknown function '{fname}'"
-                f"{did_you_mean(fname, [*ast.FUNCTIONS, *REGION_TESTS])}; "
-                f"known: {', '.join(sorted(ast.FUNCTIONS))} (and the formulas "
-                f"{', '.join(REGION_TESTS)})",
+                f"{did_you_mean(fname, [*ast.FUNCTIONS, *REGION_TESTS, *AGENT_FUNCTIONS])}; "
+                f"known: {', '.join(sorted(ast.FUNCTIONS))}, dist(agent, agent) (and the "
+                f"formulas {', '.join(REGION_TESTS)})",
                 token_span(tok),
             )
         exprs = [self._expr(a, f"{fname}()") for a in (args or [])]
@@ -194,32 +205,30 @@ class ToAst(Transformer_NonRecursive[Token, Built]):
 
     # -- quantifiers (see _surface)
     def _quantifier(
-        self,
-        universal: bool,
-        meta: Meta,
-        names: tuple[tuple[str, ...], ast.Span | None],
-        domain: ast.Domain,
-        body: Built,
+        self, universal: bool, meta: Meta, names: Binder, domain: ast.Domain, body: Built
     ) -> ast.Quantifier:
-        binders, binder_span = names
+        binders, binder_span, distinct = names
         return ast.Quantifier(
             universal, binders, domain, self._formula(body, "a quantifier"), span_of(meta),
-            binder_span,
+            binder_span, distinct,
         )
 
-    def forall(self, meta: Meta, names: tuple[tuple[str, ...], ast.Span | None],
-               domain: ast.Domain, body: Built) -> ast.Quantifier:
+    def forall(self, meta: Meta, names: Binder, domain: ast.Domain, body: Built
+               ) -> ast.Quantifier:
         return self._quantifier(True, meta, names, domain, body)
 
-    def exists(self, meta: Meta, names: tuple[tuple[str, ...], ast.Span | None],
-               domain: ast.Domain, body: Built) -> ast.Quantifier:
+    def exists(self, meta: Meta, names: Binder, domain: ast.Domain, body: Built
+               ) -> ast.Quantifier:
         return self._quantifier(False, meta, names, domain, body)
 
-    def binder(self, meta: Meta, *names: Token) -> tuple[tuple[str, ...], ast.Span | None]:
+    def binder(self, meta: Meta, *names: Token) -> Binder:
         return binder(names, span_of(meta), self._err)
 
+    def distinct_binder(self, meta: Meta, *names: Token) -> Binder:
+        return binder(names, span_of(meta), self._err, distinct=True)
+
     def domain_name(self, meta: Meta, tok: Token) -> ast.DomainName:
-        return ast.DomainName(str(tok), token_span(tok))
+        return domain_name(tok, self._err)
 
     def domain_list(self, meta: Meta, *items: ast.Domain | None) -> ast.DomainList:
         return ast.DomainList(tuple(i for i in items if i is not None), span_of(meta))

@@ -278,12 +278,17 @@ def children(node: Formula) -> tuple[Formula, ...]:
 
 @dataclass(frozen=True)
 class RegionTest:
-    """``inside(region)`` (``inside=True``) or ``outside(region)``, by region or variable name."""
+    """``inside(region)`` (``inside=True``) or ``outside(region)``, by region or variable name;
+    ``inside(region, agent)`` names the agent whose coordinates a region over an agent's own
+    quantities (``px``, ``py``) is tested with (``agent``: an agent or a variable bound to
+    one)."""
 
     inside: bool
     region: str
     span: Span | None = _NO_SPAN
     name_span: Span | None = field(default=None, compare=False, repr=False)
+    agent: str | None = None
+    agent_span: Span | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -315,7 +320,12 @@ Domain = DomainName | DomainList | DomainZip
 
 @dataclass(frozen=True)
 class Quantifier:
-    """``forall x in D: body`` (``universal=True``) or ``exists (x, y) in D: body``."""
+    """``forall x in D: body`` (``universal=True``) or ``exists (x, y) in D: body``.
+
+    ``distinct`` (``forall a, b in D``, no parentheses): the variables range over every
+    unordered choice of distinct items of D, pairs for two variables, instead of unpacking
+    each item.
+    """
 
     universal: bool
     binders: tuple[str, ...]
@@ -323,6 +333,7 @@ class Quantifier:
     body: object  # a formula, possibly with surface nodes
     span: Span | None = _NO_SPAN
     binder_span: Span | None = field(default=None, compare=False, repr=False)
+    distinct: bool = False
 
 
 SURFACE_TYPES = (RegionTest, Quantifier)

@@ -27,6 +27,7 @@ from ._to_ast import FORMULA_LIKE, ToAst, sealed
 from ._units import TIME_UNITS as TIME_UNITS
 
 if TYPE_CHECKING:
+    from .agents import Agents
     from .regions import GroupItem, Region
 
 __all__ = [
@@ -48,6 +49,7 @@ def parse_formula(
     resolve: bool = True,
     regions: Mapping[str, object] | None = None,
     groups: Mapping[str, object] | None = None,
+    agents: Agents | None = None,
 ) -> ast.Formula:
     """Parse STL text into a formula.
 
@@ -58,15 +60,19 @@ def parse_formula(
     objects (a loaded ``Mission``'s ``regions``) or their mission-file form, e.g.
     ``{"ball": {"center": {"px": 0, "py": 0}, "radius": 1}}``, for ``inside(...)`` and
     ``outside(...)``; ``groups`` maps names to lists of region names, group names and lists for
-    ``forall`` / ``exists``. Both are expanded away here: the result holds only plain
-    predicates and Boolean and temporal operators. Raises ``SpecError`` with line, column
-    and a caret for any problem.
+    ``forall`` / ``exists``. ``agents`` maps a fleet mission's agent names to what the
+    language knows of each (:class:`~stlcg_cli.stl.agents.AgentInfo`, or a loaded
+    ``Mission``'s ``agents``): ``r1.px``, ``a.px`` for a variable bound to an agent,
+    ``dist(a, b)`` and regions tested per agent. All are expanded away here: the result holds
+    only plain predicates over qualified names and Boolean and temporal operators. Raises
+    ``SpecError`` with line, column and a caret for any problem.
     """
     from .desugar import make_regions, resolve_groups
 
     table = make_regions(regions)
     return parse_formula_with(
-        text, table, resolve_groups(groups, table), formulas, source=source, resolve=resolve
+        text, table, resolve_groups(groups, table, agents=tuple(agents or ())), formulas,
+        source=source, resolve=resolve, agents=agents,
     )
 
 
@@ -78,6 +84,7 @@ def parse_formula_with(
     *,
     source: str | None = None,
     resolve: bool = True,
+    agents: Agents | None = None,
 ) -> ast.Formula:
     """:func:`parse_formula` over validated tables (see ``desugar.make_regions`` and
     ``desugar.resolve_groups``)."""
@@ -93,7 +100,7 @@ def parse_formula_with(
             source,
         )
     formula = desugar(node, regions, groups,
-                      lambda message, span: located(message, span, text, source))
+                      lambda message, span: located(message, span, text, source), agents)
     if not resolve:
         return formula
     return resolve_references(formula, formulas or {}, text=text, source=source)

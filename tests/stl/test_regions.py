@@ -183,11 +183,12 @@ def test_inside_and_outside_stay_usable_as_signal_names():
      "'zip'?)", 13),
     ("forall goal in keys: inside(goal)", "hides a region", 8),
     ("forall o in keys: forall o in doors: inside(o)", "hides a variable of an enclosing", 26),
-    ("inside(goal, room)", "inside() takes one region", 1),
+    ("inside(goal, room)", "'room' is not an agent: this mission has none", 14),
+    ("inside(goal, room, hall)", "inside() takes one region", 1),
     ("inside(px + 1)", "inside() takes one region", 8),
     ("inside(goal) + 1 > 0", "not a formula: inside() is a formula", 1),
     ("forall o in obstacles G outside(o)", "unexpected 'G'; expected '(', ')', ',', ':'", 23),
-    ("forall o obstacles: G outside(o)", "unexpected 'obstacles'; expected 'in'", 10),
+    ("forall o obstacles: G outside(o)", "unexpected 'obstacles'; expected ',', 'in'", 10),
 ])
 def test_located_errors(text, message, column):
     with pytest.raises(SpecError) as err:
