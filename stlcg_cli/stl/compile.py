@@ -20,6 +20,7 @@ from jax.typing import DTypeLike
 from ..arrays import FloatArray
 from ..errors import SpecError
 from . import ast
+from ._batching import NUMBER_SLOT, SIGNAL_SLOT, Template, templates
 from .analysis import Steps, interval_steps, signal_names
 from .expressions import compile_expression
 from .numpy_eval import stack_signals
@@ -55,6 +56,9 @@ class _Semantics(NamedTuple):
     chain: Monoid
     step: Callable[[jax.Array, jax.Array], Elems]
     chain_value: Callable[[Elems], jax.Array]
+    #: max and min over the leading axis of a stack of traces
+    stack_maximum: Callable[[jax.Array], jax.Array]
+    stack_minimum: Callable[[jax.Array], jax.Array]
 
 
 def _stack_max(xs: Sequence[jax.Array]) -> jax.Array:
@@ -95,6 +99,8 @@ _EXACT = _Semantics(
     chain=CLAMP,
     step=clamp_elements,
     chain_value=lambda e: e[0],
+    stack_maximum=lambda x: jnp.max(x, axis=0),
+    stack_minimum=lambda x: jnp.min(x, axis=0),
 )
 
 
@@ -109,6 +115,8 @@ def _smooth(k: float | jax.Array) -> _Semantics:
         chain=MOBIUS,
         step=_smooth_step,
         chain_value=lambda e: e[1],
+        stack_maximum=lambda x: jax.nn.logsumexp(x, axis=0),
+        stack_minimum=lambda x: -jax.nn.logsumexp(-x, axis=0),
     )
 
 
@@ -121,13 +129,18 @@ def compile_formula(
     at: str = "start",
     text: str | None = None,
     source: str | None = None,
+    batch: bool = False,
 ) -> TraceFn:
     """A JAX function from an (N, len(signals)) array to the robustness of ``formula``.
 
     Columns follow the order of ``signals``. ``smoothing=None`` gives the exact (max/min)
     semantics; a positive k gives the smooth one, every max and min replaced by
     (1/k) logsumexp(k x) and its negated twin. ``at="start"`` returns the robustness at t = 0,
-    ``at="all"`` the whole (N,) robustness trace.
+    ``at="all"`` the whole (N,) robustness trace. ``batch=True`` compiles the operands of a
+    conjunction or disjunction that are one formula over different signals and numbers (a
+    fleet's per-agent and per-pair copies) once, vmapped over the copies (see
+    ``_batching``): the same values up to rounding, in a program that does not grow with the
+    number of copies.
     """
     if isinstance(formula, str):
         text = formula
@@ -138,7 +151,7 @@ def compile_formula(
         raise SpecError(f"the smoothing k must be a positive number, got {smoothing!r}")
     index = {name: i for i, name in enumerate(signals)}
     sem = _EXACT if smoothing is None else _smooth(float(smoothing))
-    trace = _Compiler(sem, index, dt, text, source).formula(formula)
+    trace = _Compiler(sem, index, dt, text, source, batch).formula(formula)
 
     def robustness_of(X: jax.Array) -> jax.Array:
         return _finish(trace(X), sem, at)
@@ -154,6 +167,7 @@ def compile_smooth_formula(
     at: str = "start",
     text: str | None = None,
     source: str | None = None,
+    batch: bool = False,
 ) -> Callable[[jax.Array, jax.Array], jax.Array]:
     """Like ``compile_formula`` with the smooth semantics, but k is an argument, (X, k) -> rho.
 
@@ -164,12 +178,14 @@ def compile_smooth_formula(
         text = formula
         formula = parse_formula(formula, source=source)
     # Validate (intervals, names) once, with any k; the traced version builds the same tree.
-    compile_formula(formula, signals, dt, smoothing=1.0, at=at, text=text, source=source)
+    compile_formula(formula, signals, dt, smoothing=1.0, at=at, text=text, source=source,
+                    batch=batch)
     index = {name: i for i, name in enumerate(signals)}
 
     def robustness_of(X: jax.Array, k: jax.Array) -> jax.Array:
         sem = _smooth(jnp.asarray(k, X.dtype))
-        return _finish(_Compiler(sem, index, dt, text, source).formula(formula)(X), sem, at)
+        trace = _Compiler(sem, index, dt, text, source, batch).formula(formula)
+        return _finish(trace(X), sem, at)
 
     return robustness_of
 
@@ -193,12 +209,14 @@ class _Compiler:
         dt: float,
         text: str | None,
         source: str | None,
+        batch: bool = False,
     ) -> None:
         self.sem = sem
         self.index = index
         self.dt = dt
         self.text = text
         self.source = source
+        self.batch = batch
 
     def steps(self, interval: ast.Interval) -> Steps:
         try:
@@ -225,6 +243,10 @@ class _Compiler:
             inner = self.formula(node.operand)
             return lambda X: -inner(X)
         if isinstance(node, (ast.And, ast.Or)):
+            if self.batch:
+                found = templates(node.operands)
+                if found:
+                    return self.junction(node, found)
             parts = [self.formula(op) for op in node.operands]
             reduce = sem.minimum if isinstance(node, ast.And) else sem.maximum
             return lambda X: reduce([p(X) for p in parts])
@@ -254,6 +276,49 @@ class _Compiler:
                 return lambda X: self.until(a(X), b(X), steps, future=False)
             return lambda X: -self.until(-a(X), -b(X), steps, future=True)
         raise TypeError(f"not a formula node: {node!r}")
+
+    def junction(self, node: ast.And | ast.Or, found: Sequence[Template]) -> TraceFn:
+        """An and / or whose operands include copies of templates: each template's copies
+        as one vmapped trace function, the other operands one by one."""
+        sem = self.sem
+        grouped = {i for t in found for i in t.positions}
+        singles = [self.formula(op) for i, op in enumerate(node.operands) if i not in grouped]
+        stacks = [self.copies(t) for t in found]
+        conjunction = isinstance(node, ast.And)
+        reduce = sem.stack_minimum if conjunction else sem.stack_maximum
+
+        def junction(X: jax.Array) -> jax.Array:
+            lead = X.shape[:-1]
+            rows = [jnp.broadcast_to(p(X), lead)[None] for p in singles]
+            return reduce(jnp.concatenate([*rows, *(s(X) for s in stacks)], axis=0))
+
+        return junction
+
+    def copies(self, template: Template) -> TraceFn:
+        """X -> (copies, *X.shape[:-1]): the template's robustness trace for every copy."""
+        for copy in template.copies:
+            for name in copy.names:  # the error compile_expression would give, unbatched
+                if name.name not in self.index:
+                    compile_expression(name, self.index, text=self.text, source=self.source)
+        columns = np.asarray([[self.index[n.name] for n in c.names] for c in template.copies],
+                             dtype=np.int64).reshape(len(template.copies), -1)
+        numbers = np.asarray([c.numbers for c in template.copies], float).reshape(
+            len(template.copies), -1)
+        slots = columns.shape[1]
+        index = {SIGNAL_SLOT.format(i): i for i in range(slots)}
+        index.update({NUMBER_SLOT.format(j): slots + j for j in range(numbers.shape[1])})
+        inner = _Compiler(self.sem, index, self.dt, self.text, self.source,
+                          self.batch).formula(template.formula)
+
+        def run(X: jax.Array) -> jax.Array:
+            signals = jnp.moveaxis(X[..., columns], -2, 0)  # (copies, *lead, slots)
+            shape = (*signals.shape[:-1], numbers.shape[1])
+            values = jnp.asarray(numbers, X.dtype).reshape(
+                (numbers.shape[0],) + (1,) * (signals.ndim - 2) + (numbers.shape[1],))
+            table = jnp.concatenate([signals, jnp.broadcast_to(values, shape)], axis=-1)
+            return jax.vmap(inner)(table)
+
+        return run
 
     def predicate(self, node: ast.Predicate) -> TraceFn:
         left = compile_expression(node.left, self.index, text=self.text, source=self.source)
