@@ -23,16 +23,17 @@ class DesignSections(ReaderBase):
 
     def design(self, node: Node, model: Model, steps: int) -> Design:
         doc = self.doc
-        entries = {key: (k, v) for key, k, v in doc.mapping(node, "design")}
+        entries = {key: (k, v) for key, k, v in doc.mapping(node, f"{self.prefix}design")}
         if "kind" not in entries:
             raise self.err(
-                f"design is missing the required key 'kind' ({' or '.join(DESIGN_KINDS)})", node
+                f"{self.prefix}design is missing the required key 'kind' "
+                f"({' or '.join(DESIGN_KINDS)})", node
             )
-        kind = doc.choice(entries["kind"][1], "design.kind", DESIGN_KINDS)
+        kind = doc.choice(entries["kind"][1], f"{self.prefix}design.kind", DESIGN_KINDS)
         common = ("kind", "knot_every", "interpolation", "init")
         if kind == "tracking":
             f = doc.fields(
-                node, "design", (*common, "bounds", "actuator_limits"),
+                node, f"{self.prefix}design", (*common, "bounds", "actuator_limits"),
                 required=("kind", "bounds"),
                 explain={"input_bounds": "a tracking design boxes every entry of theta with "
                          "'bounds' (input_bounds belongs to open-loop designs; actuator "
@@ -40,7 +41,8 @@ class DesignSections(ReaderBase):
             )
         else:
             f = doc.fields(
-                node, "design", (*common, "input_bounds"), required=("kind", "input_bounds"),
+                node, f"{self.prefix}design", (*common, "input_bounds"),
+                required=("kind", "input_bounds"),
                 explain={"bounds": "an open-loop design boxes each input with 'input_bounds' "
                          "('bounds' belongs to tracking designs)",
                          "actuator_limits": "an open-loop design's inputs are already boxed "
@@ -49,13 +51,13 @@ class DesignSections(ReaderBase):
             )
         knot_every = 1
         if "knot_every" in f:
-            knot_every = doc.integer(f["knot_every"][1], "design.knot_every")
+            knot_every = doc.integer(f["knot_every"][1], f"{self.prefix}design.knot_every")
             if knot_every < 1:
-                raise self.err(f"design.knot_every must be an integer >= 1, got {knot_every}",
-                               f["knot_every"][1])
+                raise self.err(f"{self.prefix}design.knot_every must be an integer >= 1, got "
+                               f"{knot_every}", f["knot_every"][1])
         interpolation = "hold"
         if "interpolation" in f:
-            interpolation = doc.choice(f["interpolation"][1], "design.interpolation",
+            interpolation = doc.choice(f["interpolation"][1], f"{self.prefix}design.interpolation",
                                        INTERPOLATIONS)
         knots = knot_count(steps, knot_every, interpolation)
         n, m = len(model.states), len(model.inputs)
@@ -63,11 +65,12 @@ class DesignSections(ReaderBase):
         bounds: tuple[float, float] | None = None
         input_bounds: dict[str, tuple[float, float]] = {}
         if kind == "tracking":
-            bounds = self.pair(f["bounds"][1], "design.bounds")
+            bounds = self.pair(f["bounds"][1], f"{self.prefix}design.bounds")
             column_bounds = [bounds] * max(n, m)
         else:
             ib_node = f["input_bounds"][1]
-            for key, key_node, value_node in doc.mapping(ib_node, "design.input_bounds"):
+            ib_what = f"{self.prefix}design.input_bounds"
+            for key, key_node, value_node in doc.mapping(ib_node, ib_what):
                 if key not in model.inputs:
                     raise self.err(
                         f"unknown input '{key}' in design.input_bounds"
@@ -75,11 +78,11 @@ class DesignSections(ReaderBase):
                         f"inputs: {', '.join(model.inputs)}",
                         key_node,
                     )
-                input_bounds[key] = self.pair(value_node, f"design.input_bounds.{key}")
+                input_bounds[key] = self.pair(value_node, f"{self.prefix}design.input_bounds.{key}")
             missing = [u for u in model.inputs if u not in input_bounds]
             if missing:
                 raise self.err(
-                    "design.input_bounds must box every input; missing: " + ", ".join(missing),
+                    f"{ib_what} must box every input; missing: " + ", ".join(missing),
                     ib_node,
                 )
             input_bounds = {u: input_bounds[u] for u in model.inputs}
@@ -99,13 +102,15 @@ class DesignSections(ReaderBase):
                        for k in ("K", "u_ref", "x_ref")}
         given: dict[str, np.ndarray] = {}
         if "init" in f:
-            init = doc.fields(f["init"][1], "design.init", tuple(shapes), explain=explain)
+            init = doc.fields(f["init"][1], f"{self.prefix}design.init", tuple(shapes),
+                              explain=explain)
             for key, (_, value_node) in init.items():
                 full, short, expected = shapes[key]
                 given[key] = self.init_array(
-                    value_node, f"design.init.{key}", full, short, expected,
+                    value_node, f"{self.prefix}design.init.{key}", full, short, expected,
                     bounds if kind == "tracking" else None, column_bounds,
-                    "design.bounds" if kind == "tracking" else "design.input_bounds",
+                    f"{self.prefix}design.bounds" if kind == "tracking"
+                    else f"{self.prefix}design.input_bounds",
                     model.inputs,
                 )
         init_arrays: dict[str, np.ndarray] = {}
@@ -241,14 +246,15 @@ class DesignSections(ReaderBase):
         if entry is None:
             return Exogenous()
         doc = self.doc
-        f = doc.fields(entry[1], "exogenous", ("initial_state", "params", "disturbance"))
+        f = doc.fields(entry[1], f"{self.prefix}exogenous",
+                       ("initial_state", "params", "disturbance"))
         states: dict[str, Box] = {}
         params: dict[str, Box] = {}
         disturbance: dict[str, Box] = {}
         if "initial_state" in f:
             for key, key_node, value_node in doc.mapping(f["initial_state"][1],
-                                                         "exogenous.initial_state"):
-                self.check_state(key, key_node, model, "exogenous.initial_state")
+                                                         f"{self.prefix}exogenous.initial_state"):
+                self.check_state(key, key_node, model, f"{self.prefix}exogenous.initial_state")
                 if key in fixed_states:
                     line = fixed_states[key].start_mark.line + 1
                     raise self.err(
@@ -256,20 +262,21 @@ class DesignSections(ReaderBase):
                         "exogenous; give it in one place only",
                         key_node,
                     )
-                states[key] = self.box(value_node, f"exogenous.initial_state.{key}")
+                states[key] = self.box(value_node, f"{self.prefix}exogenous.initial_state.{key}")
         if "params" in f:
-            for key, key_node, value_node in doc.mapping(f["params"][1], "exogenous.params"):
-                self.check_param(key, key_node, model, "exogenous.params")
-                params[key] = self.box(value_node, f"exogenous.params.{key}")
+            for key, key_node, value_node in doc.mapping(f["params"][1],
+                                                         f"{self.prefix}exogenous.params"):
+                self.check_param(key, key_node, model, f"{self.prefix}exogenous.params")
+                params[key] = self.box(value_node, f"{self.prefix}exogenous.params.{key}")
                 for end in (params[key].lo, params[key].hi):
                     problem = model.param_problem(key, end)
                     if problem is not None:
-                        raise self.err(f"exogenous.params.{key}: {problem}; the box "
+                        raise self.err(f"{self.prefix}exogenous.params.{key}: {problem}; the box "
                                        f"[{_fmt(params[key].lo)}, {_fmt(params[key].hi)}] "
                                        "leaves it", value_node)
         if "disturbance" in f:
             for key, key_node, value_node in doc.mapping(f["disturbance"][1],
-                                                         "exogenous.disturbance"):
+                                                         f"{self.prefix}exogenous.disturbance"):
                 if key not in model.disturbances:
                     if not model.disturbances:
                         raise self.err(f"model '{model.id}' has no disturbance inputs", key_node)
@@ -279,7 +286,7 @@ class DesignSections(ReaderBase):
                         f"has: {', '.join(model.disturbances)}",
                         key_node,
                     )
-                disturbance[key] = self.box(value_node, f"exogenous.disturbance.{key}",
+                disturbance[key] = self.box(value_node, f"{self.prefix}exogenous.disturbance.{key}",
                                             allow_number=True)
         return Exogenous(initial_state=states, params=params, disturbance=disturbance)
 
@@ -293,8 +300,9 @@ class DesignSections(ReaderBase):
         if entry is None:
             return {}
         out: dict[str, tuple[float, float]] = {}
-        for key, key_node, value_node in self.doc.mapping(entry[1], "design.actuator_limits"):
-            self.check_input(key, key_node, model, "design.actuator_limits")
-            lo, hi = self.optional_pair(value_node, f"design.actuator_limits.{key}")
+        what = f"{self.prefix}design.actuator_limits"
+        for key, key_node, value_node in self.doc.mapping(entry[1], what):
+            self.check_input(key, key_node, model, f"{self.prefix}design.actuator_limits")
+            lo, hi = self.optional_pair(value_node, f"{self.prefix}design.actuator_limits.{key}")
             out[key] = (-np.inf if lo is None else lo, np.inf if hi is None else hi)
         return {u: out[u] for u in model.inputs if u in out}

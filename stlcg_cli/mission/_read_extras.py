@@ -48,8 +48,8 @@ class ExtraSections(ReaderBase):
         doc = self.doc
         known = [*model.states, *model.inputs, "t", *signals]
         out: dict[str, Constraint] = {}
-        for key, key_node, value_node in doc.mapping(entry[1], "constraints"):
-            what = f"constraints.{key}"
+        for key, key_node, value_node in doc.mapping(entry[1], f"{self.prefix}constraints"):
+            what = f"{self.prefix}constraints.{key}"
             f = doc.fields(
                 value_node, what, ("expr", "bounds", "window"), required=("expr", "bounds"),
                 explain={"input": "actuator limits of a tracking design (saturation inside "
@@ -61,6 +61,7 @@ class ExtraSections(ReaderBase):
                 expr = parse_expression(text)
             except SpecError as error:
                 raise doc.relocate(error, expr_node) from None
+            expr = self.agent_expression(expr, expr_node)
             for n in _expression_names(expr):
                 if n.name not in known:
                     raise self.err_in_string(
@@ -126,13 +127,14 @@ class ExtraSections(ReaderBase):
         doc = self.doc
         keys = ("effort_weight", "state_weights", "state_targets", "input_weights",
                 "terminal_weights")
-        f = doc.fields(entry[1], "cost", keys)
+        f = doc.fields(entry[1], f"{self.prefix}cost", keys)
         weight = 0.0
         if "effort_weight" in f:
             node = f["effort_weight"][1]
-            weight = doc.number(node, "cost.effort_weight")
+            weight = doc.number(node, f"{self.prefix}cost.effort_weight")
             if weight < 0:
-                raise self.err(f"cost.effort_weight must be >= 0, got {_fmt(weight)}", node)
+                raise self.err(f"{self.prefix}cost.effort_weight must be >= 0, got "
+                               f"{_fmt(weight)}", node)
         tables: dict[str, dict[str, float]] = {}
         for key in keys[1:]:
             tables[key] = {}
@@ -140,25 +142,28 @@ class ExtraSections(ReaderBase):
                 continue
             names = model.inputs if key == "input_weights" else model.states
             noun = "input" if key == "input_weights" else "state"
-            for name, name_node, value_node in doc.mapping(f[key][1], f"cost.{key}"):
+            for name, name_node, value_node in doc.mapping(f[key][1], f"{self.prefix}cost.{key}"):
                 if name not in names:
                     raise self.err(
                         f"unknown {noun} '{name}' in cost.{key}{did_you_mean(name, list(names))}"
                         f"; model '{model.id}' has {noun}s: {', '.join(names)}",
                         name_node,
                     )
-                value = doc.number(value_node, f"cost.{key}.{name}")
+                value = doc.number(value_node, f"{self.prefix}cost.{key}.{name}")
                 if key != "state_targets" and value < 0:
-                    raise self.err(f"cost.{key}.{name} must be >= 0, got {_fmt(value)}",
-                                   value_node)
+                    raise self.err(f"{self.prefix}cost.{key}.{name} must be >= 0, got "
+                                   f"{_fmt(value)}", value_node)
                 tables[key][name] = value
         if "state_targets" in f:
             weighted = {*tables["state_weights"], *tables["terminal_weights"]}
-            for name, name_node, _ in doc.mapping(f["state_targets"][1], "cost.state_targets"):
+            for name, name_node, _ in doc.mapping(f["state_targets"][1],
+                                                  f"{self.prefix}cost.state_targets"):
                 if name not in weighted:
                     raise self.err(
-                        f"cost.state_targets.{name} has no weight: give '{name}' a weight in "
-                        "cost.state_weights or cost.terminal_weights", name_node)
+                        f"{self.prefix}cost.state_targets.{name} has no weight: give '{name}' a "
+                        "weight in "
+                        f"{self.prefix}cost.state_weights or {self.prefix}cost.terminal_weights",
+                        name_node)
         return Cost(
             effort_weight=weight,
             state_weights=tables["state_weights"],

@@ -46,18 +46,19 @@ class FormulaSections(ReaderBase):
         doc = self.doc
         if entry is None:
             return {}, {}
-        entries = doc.mapping(entry[1], "signals")
+        entries = doc.mapping(entry[1], f"{self.prefix}signals")
         declared = {key for key, _, _ in entries}
         base = [*model.states, *model.inputs, "t"]
         exprs: dict[str, ast.Expr] = {}
         texts: dict[str, str] = {}
         for key, key_node, value_node in entries:
             self.check_new_name(key, key_node, model, "signal")
-            value_node, text = self.stl_text(value_node, f"signals.{key}")
+            value_node, text = self.stl_text(value_node, f"{self.prefix}signals.{key}")
             try:
                 expr = parse_expression(text)
             except SpecError as error:
                 raise doc.relocate(error, value_node) from None
+            expr = self.agent_expression(expr, value_node)
             for n in _expression_names(expr):
                 if n.name in base:
                     continue
@@ -79,7 +80,8 @@ class FormulaSections(ReaderBase):
 
     def parse_formula(self, node: ScalarNode, text: str) -> ast.Formula:
         try:
-            return parse_formula_with(text, self.region_table, self.group_table, resolve=False)
+            return parse_formula_with(text, self.region_table, self.group_table, resolve=False,
+                                      agents=self.agent_table)
         except SpecError as error:
             raise self.doc.relocate(error, node) from None
 
@@ -193,7 +195,8 @@ class FormulaSections(ReaderBase):
         self, top: Mapping[str, tuple[Node, Node]], model: Model, signals: Mapping[str, ast.Expr]
     ) -> tuple[dict[str, Region], dict[str, tuple[GroupItem, ...]]]:
         """The ``regions:`` and ``groups:`` sections (each optional)."""
-        quantities = [*model.states, *model.inputs, *signals]
+        own = dict.fromkeys(n for a in self.agent_table.values() for n in a.local_names)
+        quantities = [*model.states, *model.inputs, *signals, *own]
         regions = self.regions(top.get("regions"), model, quantities)
         groups = self.groups(top.get("groups"), model, regions)
         return regions, groups
@@ -206,6 +209,9 @@ class FormulaSections(ReaderBase):
             return out
         for key, key_node, value_node in self.doc.mapping(entry[1], "regions"):
             self.check_region_name(key, key_node, "region")
+            if key in self.agent_table:
+                raise self.err(f"region name '{key}' is an agent's name; choose another name",
+                               key_node)
             out[key] = self.region(key, value_node, quantities)
         return out
 
@@ -288,7 +294,7 @@ class FormulaSections(ReaderBase):
             where = "groups." + head + "".join(f"[{p}]" for p in path[1:])
             return self.err(f"{where}: {message}", _node_at(nodes[head], path[1:]))
 
-        return resolve_groups(raw, regions, located)
+        return resolve_groups(raw, regions, located, agents=self.agent_table)
 
     def group_value(self, node: Node, what: str) -> object:
         """A group's list, as nested Python lists of names."""

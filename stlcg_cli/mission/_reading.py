@@ -11,6 +11,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..dynamics.base import Model
 from ..errors import SpecError, did_you_mean
 from ..stl import ast
+from ..stl.agents import ExpressionRewriter
 from ..stl.parser import (
     parse_expression,
 )
@@ -18,6 +19,7 @@ from ..stl.regions import (
     GroupItem,
     Region,
 )
+from .model import Agent
 from .yamlnodes import Document
 
 TOP_LEVEL = (
@@ -25,6 +27,7 @@ TOP_LEVEL = (
     "description",
     "dynamics",
     "time",
+    "agents",
     "initial_state",
     "signals",
     "formulas",
@@ -38,6 +41,15 @@ TOP_LEVEL = (
     "planner",
 )
 REQUIRED = ("name", "dynamics", "time", "spec", "design")
+#: A fleet mission (``agents:``) has its dynamics and designs per agent.
+FLEET_REQUIRED = ("name", "time", "agents", "spec")
+#: What an agent of ``agents:`` holds; the sections mean what they mean at the top level of a
+#: one-agent mission, over the agent's own names.
+AGENT_KEYS = ("dynamics", "position", "initial_state", "signals", "design", "exogenous",
+              "cost", "constraints")
+AGENT_REQUIRED = ("dynamics", "design")
+#: Top-level sections that an agent holds instead, in a fleet mission.
+PER_AGENT = ("dynamics", "design", "initial_state", "exogenous")
 DESIGN_KINDS = ("tracking", "open-loop")
 INTERPOLATIONS = ("hold", "linear")
 PLANNER_METHODS = ("cg", "dr", "nominal", "mip")
@@ -163,6 +175,14 @@ class ReaderBase:
         #: Named regions and groups that spec strings may use (read before any formula).
         self.region_table: dict[str, Region] = {}
         self.group_table: dict[str, tuple[GroupItem, ...]] = {}
+        #: What the messages of a section read inside an agent say before its keys
+        #: (``agents.r1.``); empty at the top level.
+        self.prefix = ""
+        #: A fleet mission's agents (read before everything else that names them).
+        self.agent_table: dict[str, Agent] = {}
+        #: Models by (id, discretisation), each built once, so that agents of one model
+        #: share one object (the product model groups them by it).
+        self.models: dict[tuple[str, str], Model] = {}
 
     # ------------------------------------------------------------------ located errors
 
@@ -174,6 +194,22 @@ class ReaderBase:
         if span is None:
             return self.err(message, node)
         return self.doc.relocate(SpecError(message, line=span.line, column=span.column), node)
+
+    def agent_expression(self, expr: ast.Expr, node: ScalarNode) -> ast.Expr:
+        """An expression of a signal or constraint with agent references made qualified names
+        (``dist(r1, r2)``, see ``stl.agents``); inside an agent's own sections they are
+        refused (those read the agent's own names)."""
+        if self.prefix:
+            for n in _expression_names(expr):
+                if "." in n.name:
+                    raise self.err_in_string(
+                        f"'{n.name}' names an agent's quantity: inside {self.prefix[:-1]} "
+                        "write the agent's own names; quantities of other agents belong in "
+                        "the mission's top-level signals and constraints", node, n.span)
+        rewriter = ExpressionRewriter(
+            {} if self.prefix else self.agent_table,
+            lambda message, span: self.err_in_string(message, node, span))
+        return rewriter.expression(expr, {})
 
     def stl_text(self, node: Node, what: str) -> tuple[ScalarNode, str]:
         """A string of STL text and its scalar node (errors inside the text are placed in it)."""
@@ -200,6 +236,13 @@ class ReaderBase:
         self.check_identifier(key, key_node, what)
         if key == "t":
             raise self.err(f"{what} name 't' is taken: t is the time signal", key_node)
+        if not self.prefix and key in self.agent_table:
+            raise self.err(f"{what} name '{key}' is an agent's name; choose another name",
+                           key_node)
+        if not self.prefix and what == "signal" and any(
+                key in a.local_names for a in self.agent_table.values()):
+            raise self.err(f"signal name '{key}' is an agent's own quantity too (regions over "
+                           "it are tested per agent); choose another name", key_node)
         for kind, names in (("state", model.states), ("input", model.inputs)):
             if key in names:
                 raise self.err(

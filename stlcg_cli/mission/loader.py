@@ -25,25 +25,30 @@ from ..limits import HORIZON_STEPS, check_nesting
 from ..stl.parser import (
     resolve_references,
 )
+from ._read_agents import AgentSections, Fleet
 from ._read_design import DesignSections
 from ._read_extras import ExtraSections
 from ._read_formulas import FormulaSections
 from ._reading import (
     _MISPLACED,
     MULTIPLE_TOLERANCE,
-    REQUIRED,
-    TOP_LEVEL,
     _fmt,
     _Parsed,
 )
 
 # the section names and settings the schema test compares with (they live in _reading)
+from ._reading import AGENT_KEYS as AGENT_KEYS
+from ._reading import AGENT_REQUIRED as AGENT_REQUIRED
 from ._reading import DESIGN_KINDS as DESIGN_KINDS
+from ._reading import FLEET_REQUIRED as FLEET_REQUIRED
 from ._reading import INTERPOLATIONS as INTERPOLATIONS
+from ._reading import PER_AGENT as PER_AGENT
 from ._reading import PLANNER_KEYS as PLANNER_KEYS
 from ._reading import PLANNER_METHODS as PLANNER_METHODS
 from ._reading import PLANNER_OBJECTIVES as PLANNER_OBJECTIVES
 from ._reading import PLANNER_SWITCHES as PLANNER_SWITCHES
+from ._reading import REQUIRED as REQUIRED
+from ._reading import TOP_LEVEL as TOP_LEVEL
 from .model import Mission
 from .yamlnodes import compose
 
@@ -63,7 +68,7 @@ def parse_mission(text: str, source: str | None = None) -> Mission:
     return _Reader(compose(text, source)).mission()
 
 
-class _Reader(FormulaSections, DesignSections, ExtraSections):
+class _Reader(FormulaSections, DesignSections, ExtraSections, AgentSections):
     """Reads one composed mission document, section by section."""
 
     # ------------------------------------------------------------------ the whole file
@@ -83,7 +88,18 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
                 f"{doc.describe(root, 'the mission')}",
                 root,
             )
-        top = doc.fields(root, "the mission", TOP_LEVEL, required=REQUIRED, explain=_MISPLACED)
+        keys = {key for key, _, _ in doc.mapping(root, "the mission")}
+        fleet_mission = "agents" in keys
+        if not fleet_mission and {"dynamics", "design"} - keys and {"name", "time", "spec"} <= keys:
+            missing = [k for k in ("dynamics", "design") if k not in keys]
+            raise self.err(
+                f"the mission is missing the required key{'s' if len(missing) > 1 else ''} "
+                + ", ".join(f"'{k}'" for k in missing)
+                + " (a mission of several agents gives each its own under agents: instead)",
+                root)
+        top = doc.fields(root, "the mission", TOP_LEVEL,
+                         required=FLEET_REQUIRED if fleet_mission else REQUIRED,
+                         explain=_MISPLACED)
 
         name = doc.string(top["name"][1], "name")
         description = (
@@ -91,10 +107,27 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
             if "description" in top
             else ""
         )
-        model, params = self.dynamics(top["dynamics"][1])
-        horizon, dt, steps = self.time(top["time"][1])
-        fixed, fixed_nodes = self.initial_state(top.get("initial_state"), model)
+        fleet: Fleet | None = None
+        if fleet_mission:
+            for key in PER_AGENT:
+                if key in top:
+                    raise self.err(
+                        f"{key}: in a mission with agents, each agent has its own {key} "
+                        f"(agents.NAME.{key})", top[key][0])
+            horizon, dt, steps = self.time(top["time"][1])
+            fleet = self.agents(top["agents"][1], dt, steps)
+            self.agent_table = fleet.agents
+            model, params = fleet.model, fleet.params
+            fixed: dict[str, float] = fleet.fixed
+            fixed_nodes: dict[str, Node] = {}
+        else:
+            model, params = self.dynamics(top["dynamics"][1])
+            horizon, dt, steps = self.time(top["time"][1])
+            fixed, fixed_nodes = self.initial_state(top.get("initial_state"), model)
         signals, signal_texts = self.signals(top.get("signals"), model)
+        if fleet is not None:
+            signals, signal_texts = ({**fleet.signals, **signals},
+                                     {**fleet.signal_texts, **signal_texts})
         known = {*signals, *model.states, *model.inputs, "t"}
         self.region_table, self.group_table = self.regions_and_groups(top, model, signals)
         parsed = self.formulas(top.get("formulas"), model, signals)
@@ -107,10 +140,21 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
         spec_formula = resolve_references(spec.formula, formulas)
         # named formulas nest and repeat once resolved: the spec as a whole must fit the limits
         check_nesting(spec_formula, lambda message, span: self.err(message, spec_node))
-        design = self.design(top["design"][1], model, steps)
-        exogenous = self.exogenous(top.get("exogenous"), model, fixed_nodes)
+        if fleet is not None:
+            design, exogenous = fleet.design, fleet.exogenous
+        else:
+            design = self.design(top["design"][1], model, steps)
+            exogenous = self.exogenous(top.get("exogenous"), model, fixed_nodes)
         cost = self.cost(top.get("cost"), model)
         constraints = self.constraints(top.get("constraints"), model, signals, dt, steps)
+        if fleet is not None:
+            cost = self.joined_cost(fleet, cost, top["cost"][1] if "cost" in top else None)
+            for key in fleet.constraints:
+                if key in constraints:
+                    raise self.err(f"constraint '{key}' is also agent '{key.split('.')[0]}''s "
+                                   "own constraint; give it another name",
+                                   top["constraints"][1])
+            constraints = {**fleet.constraints, **constraints}
         planner = self.planner(top.get("planner"))
 
         # The fixed part of the problem; exogenous components (chi) are overlaid on it, their
@@ -142,41 +186,48 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
             spec_text=spec_text,
             regions=dict(self.region_table),
             groups=dict(self.group_table),
+            agents=dict(self.agent_table),
         )
 
     # ------------------------------------------------------------------ dynamics and time
 
     def dynamics(self, node: Node) -> tuple[Model, dict[str, float]]:
         doc = self.doc
-        f = doc.fields(node, "dynamics", ("model", "params", "discretization"),
+        f = doc.fields(node, f"{self.prefix}dynamics", ("model", "params", "discretization"),
                        required=("model",))
         model_node = f["model"][1]
-        model_id = doc.string(model_node, "dynamics.model")
-        try:
-            model = get_model(model_id)
-        except SpecError as error:
-            raise self.err(error.message, model_node) from None
+        model_id = doc.string(model_node, f"{self.prefix}dynamics.model")
+        model = self.models.get((model_id, "exact"))
+        if model is None:
+            try:
+                model = self.models[model_id, "exact"] = get_model(model_id)
+            except SpecError as error:
+                raise self.err(error.message, model_node) from None
         params: dict[str, float] = {}
         if "params" in f:
-            for key, key_node, value_node in doc.mapping(f["params"][1], "dynamics.params"):
-                self.check_param(key, key_node, model, "dynamics.params")
-                params[key] = doc.number(value_node, f"dynamics.params.{key}")
+            for key, key_node, value_node in doc.mapping(f["params"][1],
+                                                         f"{self.prefix}dynamics.params"):
+                self.check_param(key, key_node, model, f"{self.prefix}dynamics.params")
+                params[key] = doc.number(value_node, f"{self.prefix}dynamics.params.{key}")
                 problem = model.param_problem(key, params[key])
                 if problem is not None:
-                    raise self.err(f"dynamics.params.{key}: {problem}, got "
+                    raise self.err(f"{self.prefix}dynamics.params.{key}: {problem}, got "
                                    f"{_fmt(params[key])}", value_node)
         if "discretization" in f:
             how_node = f["discretization"][1]
-            how = doc.string(how_node, "dynamics.discretization")
+            how = doc.string(how_node, f"{self.prefix}dynamics.discretization")
             if how not in DISCRETIZATIONS:
-                raise self.err(f"dynamics.discretization must be one of "
+                raise self.err(f"{self.prefix}dynamics.discretization must be one of "
                                f"{', '.join(DISCRETIZATIONS)}, got '{how}'"
                                f"{did_you_mean(how, list(DISCRETIZATIONS))}", how_node)
             if how == "euler":
-                try:
-                    model = euler(model)
-                except SpecError as error:
-                    raise self.err(error.message, how_node) from None
+                exact = model
+                model = self.models.get((model_id, "euler"))
+                if model is None:
+                    try:
+                        model = self.models[model_id, "euler"] = euler(exact)
+                    except SpecError as error:
+                        raise self.err(error.message, how_node) from None
         return model, params
 
     def time(self, node: Node) -> tuple[float, float, int]:
@@ -215,8 +266,8 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
         nodes: dict[str, Node] = {}
         if entry is None:
             return values, nodes
-        for key, key_node, value_node in self.doc.mapping(entry[1], "initial_state"):
-            self.check_state(key, key_node, model, "initial_state")
-            values[key] = self.doc.number(value_node, f"initial_state.{key}")
+        for key, key_node, value_node in self.doc.mapping(entry[1], f"{self.prefix}initial_state"):
+            self.check_state(key, key_node, model, f"{self.prefix}initial_state")
+            values[key] = self.doc.number(value_node, f"{self.prefix}initial_state.{key}")
             nodes[key] = key_node
         return values, nodes

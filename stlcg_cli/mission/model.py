@@ -40,6 +40,12 @@ class Design:
     #: Actuator limits of a tracking design: input -> (lo, hi). The applied input is
     #: clip(u_ref - K (x - x_ref), lo, hi), inside the closed loop (see ``simulate``).
     actuator_limits: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    #: A tracking design's box entry by entry, where it is not ``bounds`` everywhere: array
+    #: name -> (lower, upper), K's of shape m x n, u_ref's (m,) and x_ref's (n,) per column.
+    #: A fleet's K is block-diagonal: each agent's gain block has the agent's bounds and
+    #: every other entry is pinned to 0 (lower = upper = 0), so each agent feeds back its own
+    #: state only.
+    entry_bounds: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
 
 def knot_count(steps: int, knot_every: int, interpolation: str) -> int:
@@ -106,6 +112,29 @@ class Constraint:
 
 
 @dataclass(frozen=True)
+class Agent:
+    """One agent of a fleet mission: its name, its own model and parameter values, and its
+    quantities as the fleet's product model names them (``r1.px``).
+
+    ``local_names`` are the agent's own quantities (its model's states and inputs, then its
+    signals), unqualified; ``position`` the ones ``dist`` measures between (and plots draw).
+    """
+
+    name: str
+    model: Model
+    params: Mapping[str, float]
+    local_names: tuple[str, ...]
+    position: tuple[str, ...]
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+
+    @property
+    def kind(self) -> str:
+        """The agent's model id (for messages)."""
+        return self.model.id
+
+
+@dataclass(frozen=True)
 class Mission:
     """A whole planning problem, validated: every name resolved, every box well formed."""
 
@@ -132,6 +161,9 @@ class Mission:
     #: Named regions (``stl.regions`` objects) and groups (nested tuples of region names).
     regions: Mapping[str, object] = field(default_factory=dict)
     groups: Mapping[str, tuple[object, ...]] = field(default_factory=dict)
+    #: A fleet mission's agents by name, in file order (empty for a mission of one agent);
+    #: ``model`` is then their product (``dynamics.product``).
+    agents: Mapping[str, Agent] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:

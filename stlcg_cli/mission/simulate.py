@@ -20,6 +20,7 @@ from ..dynamics.base import Step
 from ..stl import ast
 from ..stl.compile import compile_formula, compile_smooth_formula
 from ..stl.expressions import compile_expression
+from ._fleet_rollout import GroupMatrices, fleet_groups, fleet_states, group_matrices
 from .model import Mission
 from .spaces import ExogenousSpace, Theta, design_space, exogenous_space, split_chi
 
@@ -110,7 +111,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
     tracking = d.kind == "tracking"
     limits = actuator_bounds(mission)
     constant: tuple[jax.Array, ...] | None = None
-    if not space.param_names and model.linear is not None:
+    if not space.param_names and model.linear is not None and not mission.agents:
         # Parameters outside chi are constants: compute the exact discretisation once, in
         # one small compiled program, instead of tracing a matrix exponential into every
         # rollout (which costs seconds of XLA compile time per program).
@@ -137,6 +138,21 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
     # simulated in blocks (see ``affine_states``), several times faster under grad than a
     # step-by-step scan.
     affine = model.linear is not None and limits is None
+    # A fleet of linear agents: the same, agent by agent (``_fleet_rollout``).
+    groups = fleet_groups(mission) if mission.agents and affine else None
+    group_constant: GroupMatrices | None = None
+    if groups is not None and not space.param_names:
+        fixed_params = {k: put(v) for k, v in mission.params.items()}
+        group_constant = jax.jit(
+            lambda p: group_matrices(groups, p, dt, jnp.float64))(fixed_params)
+
+    def fleet_matrices(params: dict[str, jax.Array], dtype: DTypeLike) -> GroupMatrices:
+        if groups is None:
+            raise TypeError("not a fleet of linear agents")
+        if group_constant is None:
+            return group_matrices(groups, params, dt, jnp.dtype(dtype))
+        return tuple(tuple(jnp.asarray(np.asarray(m), dtype) for m in mats)  # type: ignore[misc]
+                     for mats in group_constant)
 
     def rollout(theta: Theta, chi: jax.Array) -> Rollout:
         x0, params, w = split_chi(mission, space, chi)
@@ -170,7 +186,16 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             u = control(x, ref)
             return step(x, u, w_k), (x, u)
 
-        if affine:
+        if affine and groups is not None:
+            mats = fleet_matrices(params, chi.dtype)
+            if tracking:
+                states = fleet_states(groups, mats, x0, refs[0], w, affine_states,
+                                      K=theta["K"], x_ref=refs[1])
+                inputs = refs[0] - (states - refs[1]) @ theta["K"].T
+            else:
+                states = fleet_states(groups, mats, x0, refs[0], w, affine_states)
+                inputs = refs[0]
+        elif affine:
             A, B, E = matrices(params, chi.dtype)
             if tracking:
                 K = theta["K"]
@@ -254,6 +279,7 @@ def formula_fn(
         at=at,
         text=mission.spec_text if formula is None else None,
         source=mission.source,
+        batch=bool(mission.agents),
     )
 
 
@@ -269,6 +295,7 @@ def smooth_formula_fn(
         at=at,
         text=mission.spec_text if formula is None else None,
         source=mission.source,
+        batch=bool(mission.agents),
     )
 
 

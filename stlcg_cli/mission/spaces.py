@@ -53,6 +53,9 @@ def design_space(mission: Mission) -> DesignSpace:
                 for k, s in shapes.items()}
         lower = {k: np.full(s, lo) for k, s in shapes.items()}
         upper = {k: np.full(s, hi) for k, s in shapes.items()}
+        for k, (entry_lo, entry_hi) in d.entry_bounds.items():
+            lower[k] = np.broadcast_to(np.asarray(entry_lo, float), shapes[k]).copy()
+            upper[k] = np.broadcast_to(np.asarray(entry_hi, float), shapes[k]).copy()
     else:
         bounds = np.array([d.input_bounds[name] for name in mission.model.inputs], float)
         lower = {"u": np.broadcast_to(bounds[:, 0], (knots, m)).copy()}

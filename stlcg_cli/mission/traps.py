@@ -20,7 +20,7 @@ def mission_warnings(mission: Mission) -> list[SpecError]:
             continue
         try:
             formula = parse_formula(text, resolve=False, regions=mission.regions,
-                                    groups=mission.groups)
+                                    groups=mission.groups, agents=mission.agents)
         except SpecError:  # the loader accepted it; nothing to warn about if it cannot parse
             continue
         for warning in formula_warnings(formula, text=text):

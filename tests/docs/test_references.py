@@ -75,8 +75,11 @@ def schema_paths() -> dict[str, bool]:
     found: dict[str, bool] = {}
 
     def resolve(node: dict) -> dict:
-        while "$ref" in node:
-            node = schema["$defs"][node["$ref"].rsplit("/", 1)[1]]
+        while "$ref" in node:  # a JSON pointer into this schema: #/$defs/x, #/properties/y
+            target = schema
+            for part in node["$ref"].removeprefix("#/").split("/"):
+                target = target[part]
+            node = target
         return node
 
     def walk(node: dict, path: str) -> None:

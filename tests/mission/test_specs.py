@@ -149,7 +149,14 @@ def test_regions_demo_reaches_the_goal_box_avoiding_every_obstacle(missions):
 def test_schema_lists_what_the_loader_accepts(schema):
     props = schema["properties"]
     assert tuple(props) == loader.TOP_LEVEL
-    assert schema["required"] == list(loader.REQUIRED)
+    one_agent, fleet = schema["oneOf"]
+    assert schema["required"] + one_agent["required"] == [
+        k for k in loader.REQUIRED if k in schema["required"]] + [
+        k for k in loader.REQUIRED if k not in schema["required"]]
+    assert set(schema["required"] + fleet["required"]) == set(loader.FLEET_REQUIRED)
+    assert [n["required"][0] for n in fleet["not"]["anyOf"]] == list(loader.PER_AGENT)
+    assert tuple(schema["$defs"]["agent"]["properties"]) == loader.AGENT_KEYS
+    assert schema["$defs"]["agent"]["required"] == list(loader.AGENT_REQUIRED)
     assert tuple(props["planner"]["properties"]) == tuple(loader.PLANNER_KEYS)
     assert props["planner"]["properties"]["method"]["enum"] == list(loader.PLANNER_METHODS)
     assert props["planner"]["properties"]["objective"]["enum"] == list(loader.PLANNER_OBJECTIVES)
