@@ -107,12 +107,14 @@ def _check_mission(argument: str, reporter: Reporter) -> dict[str, Any]:
     cases = [dataclasses.replace(c, message="valid") for c in cases]
     reporter.add(argument, cases, mission=mission.name)
     spec_as_written = parse_formula(mission.spec_text, resolve=False, regions=mission.regions,
-                                    groups=mission.groups)
+                                    groups=mission.groups, agents=mission.agents)
     return {
         "file": argument,
         "kind": "mission",
         "name": mission.name,
         "model": mission.model.id,
+        **({"agents": {k: a.model.id for k, a in mission.agents.items()}}
+           if mission.agents else {}),
         "formulas": {k: format_formula(v) for k, v in mission.formulas.items()},
         SPEC_CASE: format_formula(spec_as_written),
         **{k: v for k, v in _describe(mission.spec).items() if k != "formula"},
@@ -143,6 +145,10 @@ def _report_error(reporter: Reporter, argument: str, err: SpecError) -> None:
 def _print_text(doc: dict[str, Any], several: bool) -> None:
     if doc.get("kind") == "mission":
         print(f"{doc['file']}: mission '{doc['name']}' is valid (model {doc['model']})")
+        if doc.get("agents"):
+            models = list(dict.fromkeys(doc["agents"].values()))
+            counts = ", ".join(f"{list(doc['agents'].values()).count(m)} x {m}" for m in models)
+            print(f"  agents: {', '.join(doc['agents'])} ({counts})")
         for name, text in doc["formulas"].items():
             print(f"  {name}: {text}")
         print(f"  spec: {doc['spec']}")

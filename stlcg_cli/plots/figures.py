@@ -59,6 +59,9 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
     formulas = dict(mission.formulas) or {"spec": mission.spec}
     traces = {label: {n: np.asarray(jax.jit(formula_fn(mission, f, at="all"))(r.table))
                       for n, f in formulas.items()} for label, r in runs.items()}
+    if mission.agents:
+        _plot_fleet(plt, mission, names, runs, traces, Path(output))
+        return
     states = list(mission.model.states)
     pos: list[str] = [s for s in ("px", "py", "pz") if s in states] or [
         s for s in ("x", "y") if s in states]
@@ -114,6 +117,32 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
         ax.set_title("speed against distance")
         ax.legend()
     _save(fig, Path(output))
+    plt.close(fig)
+
+
+def _plot_fleet(plt: Any, mission: Any, names: list[str], runs: dict[str, Any],
+                traces: dict[str, dict[str, np.ndarray]], output: Path) -> None:
+    """A fleet's plan: every agent's trajectory in one plane, then each formula's robustness."""
+    from .fleet import draw_fleet, plane
+
+    has_plane = plane(mission) is not None
+    panels = 1 + int(has_plane)
+    fig = plt.figure(figsize=(6 * panels, 5))
+    if has_plane:
+        draw_fleet(fig.add_subplot(1, panels, 1), plt, mission, names,
+                   {label: np.asarray(r.table) for label, r in runs.items()})
+    ax = fig.add_subplot(1, panels, panels)
+    time = np.arange(mission.steps + 1) * mission.dt
+    colours = {"nominal": "tab:blue", "worst case": "tab:red"}
+    for label, per_formula in traces.items():
+        for n, values in per_formula.items():
+            ax.plot(time, np.clip(values, -1e6, 1e6), color=colours[label],
+                    linestyle="-" if label == "nominal" else "--", label=f"{n} ({label})")
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.set_xlabel("t (s)"), ax.set_ylabel("robustness from t")
+    ax.set_title("robustness of each formula")
+    ax.legend(fontsize=7)
+    _save(fig, output)
     plt.close(fig)
 
 
