@@ -38,7 +38,7 @@ def main() -> None:
     import jax
     import jax.numpy as jnp
 
-    from stlcg_cli._jax import init_jax
+    from stlcg_cli.jaxsetup import init_jax
 
     init_jax(x64=True)
     jnp.zeros(1).block_until_ready()
@@ -46,12 +46,9 @@ def main() -> None:
     import numpy as np
 
     from stlcg_cli.mission.loader import load_mission
-    from stlcg_cli.planning import planner
-    from stlcg_cli.planning.falsify import Falsifier
-    from stlcg_cli.planning.optimize import make_theta_optimizer
-    from stlcg_cli.planning.planner import optimise_round
-    from stlcg_cli.planning.problem import make_problem, sample_uniform
-    from stlcg_cli.planning.search import search_start
+    from stlcg_cli.planning import optimise_round, planner
+    from stlcg_cli.problem import Falsifier, make_problem, make_theta_optimizer, sample_uniform
+    from stlcg_cli.search import search_start
     tick("import stlcg_cli planning")
     mission = load_mission(opts.mission)
     tick("load mission")

@@ -49,42 +49,53 @@ _LAZY = {
     "chi_from_values": "stlcg_cli.mission.spaces",
     "theta_arrays": "stlcg_cli.mission.spaces",
     "get_model": "stlcg_cli.dynamics.registry",
-    "plan": "stlcg_cli.planning.planner",
-    "settings_for": "stlcg_cli.planning.planner",
-    "PlannerSettings": "stlcg_cli.planning.planner",
-    "PlanResult": "stlcg_cli.planning.planner",
-    "Round": "stlcg_cli.planning.planner",
-    "write_plan": "stlcg_cli.planning.planfile",
-    "load_plan": "stlcg_cli.planning.planfile",
-    "plan_document": "stlcg_cli.planning.planfile",
-    "LoadedPlan": "stlcg_cli.planning.planfile",
-    "Falsifier": "stlcg_cli.planning.falsify",
-    "FalsifySettings": "stlcg_cli.planning.falsify",
-    "FalsifyResult": "stlcg_cli.planning.falsify",
-    "falsify_plan": "stlcg_cli.planning.judge",
-    "falsify_document": "stlcg_cli.planning.judge",
-    "FalsifyReport": "stlcg_cli.planning.judge",
-    "verify_plan": "stlcg_cli.planning.verify",
-    "verify_document": "stlcg_cli.planning.verify",
-    "VerifyReport": "stlcg_cli.planning.verify",
-    "CertifyBudget": "stlcg_cli.planning.verify",
-    "certify_plan": "stlcg_cli.certify.search",
-    "Certifier": "stlcg_cli.certify.search",
-    "CertifyResult": "stlcg_cli.certify.results",
-    "certify_document": "stlcg_cli.certify.report",
+    "plan": "stlcg_cli.planning._planner",
+    "settings_for": "stlcg_cli.planning._planner",
+    "PlannerSettings": "stlcg_cli.planning._planner",
+    "PlanResult": "stlcg_cli.planning._planner",
+    "Round": "stlcg_cli.planning._planner",
+    "write_plan": "stlcg_cli.judging._planfile",
+    "load_plan": "stlcg_cli.judging._planfile",
+    "plan_document": "stlcg_cli.judging._planfile",
+    "LoadedPlan": "stlcg_cli.judging._planfile",
+    "Falsifier": "stlcg_cli.problem._falsify",
+    "FalsifySettings": "stlcg_cli.problem._falsify",
+    "FalsifyResult": "stlcg_cli.problem._falsify",
+    "falsify_plan": "stlcg_cli.judging._falsify_plan",
+    "falsify_document": "stlcg_cli.judging._falsify_plan",
+    "FalsifyReport": "stlcg_cli.judging._falsify_plan",
+    "verify_plan": "stlcg_cli.judging._verify",
+    "verify_document": "stlcg_cli.judging._verify",
+    "VerifyReport": "stlcg_cli.judging._verify",
+    "CertifyBudget": "stlcg_cli.judging._verify",
+    "certify_plan": "stlcg_cli.certify._search",
+    "Certifier": "stlcg_cli.certify._search",
+    "CertifyResult": "stlcg_cli.certify._results",
+    "certify_document": "stlcg_cli.certify._report",
     "Mission": "stlcg_cli.mission.model",
     "Model": "stlcg_cli.dynamics.base",
     "model_ids": "stlcg_cli.dynamics.registry",
 }
 
 if TYPE_CHECKING:
-    from .certify.report import certify_document as certify_document
-    from .certify.results import CertifyResult as CertifyResult
-    from .certify.search import Certifier as Certifier
-    from .certify.search import certify_plan as certify_plan
+    from .certify import Certifier as Certifier
+    from .certify import CertifyResult as CertifyResult
+    from .certify import certify_document as certify_document
+    from .certify import certify_plan as certify_plan
     from .dynamics.base import Model as Model
     from .dynamics.registry import get_model as get_model
     from .dynamics.registry import model_ids as model_ids
+    from .judging import CertifyBudget as CertifyBudget
+    from .judging import FalsifyReport as FalsifyReport
+    from .judging import LoadedPlan as LoadedPlan
+    from .judging import VerifyReport as VerifyReport
+    from .judging import falsify_document as falsify_document
+    from .judging import falsify_plan as falsify_plan
+    from .judging import load_plan as load_plan
+    from .judging import plan_document as plan_document
+    from .judging import verify_document as verify_document
+    from .judging import verify_plan as verify_plan
+    from .judging import write_plan as write_plan
     from .mission.loader import load_mission as load_mission
     from .mission.loader import parse_mission as parse_mission
     from .mission.model import Mission as Mission
@@ -96,25 +107,14 @@ if TYPE_CHECKING:
     from .mission.spaces import design_space as design_space
     from .mission.spaces import exogenous_space as exogenous_space
     from .mission.spaces import theta_arrays as theta_arrays
-    from .planning.falsify import Falsifier as Falsifier
-    from .planning.falsify import FalsifyResult as FalsifyResult
-    from .planning.falsify import FalsifySettings as FalsifySettings
-    from .planning.judge import FalsifyReport as FalsifyReport
-    from .planning.judge import falsify_document as falsify_document
-    from .planning.judge import falsify_plan as falsify_plan
-    from .planning.planfile import LoadedPlan as LoadedPlan
-    from .planning.planfile import load_plan as load_plan
-    from .planning.planfile import plan_document as plan_document
-    from .planning.planfile import write_plan as write_plan
-    from .planning.planner import PlannerSettings as PlannerSettings
-    from .planning.planner import PlanResult as PlanResult
-    from .planning.planner import Round as Round
-    from .planning.planner import plan as plan
-    from .planning.planner import settings_for as settings_for
-    from .planning.verify import CertifyBudget as CertifyBudget
-    from .planning.verify import VerifyReport as VerifyReport
-    from .planning.verify import verify_document as verify_document
-    from .planning.verify import verify_plan as verify_plan
+    from .planning import PlannerSettings as PlannerSettings
+    from .planning import PlanResult as PlanResult
+    from .planning import Round as Round
+    from .planning import plan as plan
+    from .planning import settings_for as settings_for
+    from .problem import Falsifier as Falsifier
+    from .problem import FalsifyResult as FalsifyResult
+    from .problem import FalsifySettings as FalsifySettings
     from .stl.compile import compile_formula as compile_formula
     from .stl.compile import signal_table as signal_table
     from .stl.evaluate import robustness as robustness

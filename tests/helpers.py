@@ -126,9 +126,7 @@ def assert_trace_equal(got, want, what: str = "") -> None:
 
 def pinned_encoder(signals: dict[str, np.ndarray], dt: float, box: float = 3.0, facets=16):
     """An encoder over variables that equality rows pin to the trace (bounds stay wide)."""
-    from stlcg_cli.planning.milp import LinExpr, Milp
-    from stlcg_cli.planning.mip_encode import StlEncoder
-    from stlcg_cli.planning.mip_values import Bounded
+    from stlcg_cli.mip import Bounded, LinExpr, Milp, StlEncoder
 
     milp = Milp()
     n = len(next(iter(signals.values())))
@@ -146,8 +144,7 @@ def pinned_encoder(signals: dict[str, np.ndarray], dt: float, box: float = 3.0, 
 
 def solve_top(milp: Any, value: Any) -> float:
     """Maximise an encoded value (a constant, or the min of bounded expressions)."""
-    from stlcg_cli.planning.milp import LinExpr
-    from stlcg_cli.planning.mip_values import value_at
+    from stlcg_cli.mip import LinExpr, value_at
 
     if isinstance(value, float):
         return value

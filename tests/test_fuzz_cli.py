@@ -69,12 +69,12 @@ def _cheap(monkeypatch, tmp_path_factory):
     import importlib
 
     # every place the expensive calls are looked up from (module attributes at call time)
-    for module, name in [("stlcg_cli.planning.problem", "make_problem"),
-                         ("stlcg_cli.planning.verify", "make_problem"),
-                         ("stlcg_cli.planning.planner", "plan"),
+    for module, name in [("stlcg_cli.problem._problem", "make_problem"),
+                         ("stlcg_cli.judging._verify", "make_problem"),
+                         ("stlcg_cli.planning._planner", "plan"),
                          ("stlcg_cli.mission.simulate", "simulate"),
-                         ("stlcg_cli.certify.search", "certify_plan"),
-                         ("stlcg_cli.planning.verify", "certify_plan")]:
+                         ("stlcg_cli.certify._search", "certify_plan"),
+                         ("stlcg_cli.judging._verify", "certify_plan")]:
         try:
             target = importlib.import_module(module)
         except ImportError:
@@ -275,9 +275,9 @@ def test_the_parser_returns_a_formula_or_a_located_error(words):
 
 
 def _plan_text(mission_text: str) -> str:
+    from stlcg_cli.judging import SCHEMA_VERSION, mission_digest
     from stlcg_cli.mission.loader import parse_mission
     from stlcg_cli.mission.spaces import design_space
-    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
 
     space = design_space(parse_mission(mission_text, "m.yaml"))
     return json.dumps({"schema_version": SCHEMA_VERSION,

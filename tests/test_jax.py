@@ -1,4 +1,4 @@
-"""``stlcg_cli._jax``: host values put on the device without compiling anything."""
+"""``stlcg_cli.jaxsetup``: host values put on the device without compiling anything."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from stlcg_cli._jax import put
+from stlcg_cli.jaxsetup import put
 
 _COMPILE = "/jax/core/compile/backend_compile_duration"
 
@@ -55,7 +55,7 @@ def test_put_compiles_nothing_where_jnp_asarray_compiles_a_copy() -> None:
 
 
 def test_loop_options_are_used_exactly_where_this_xla_takes_them() -> None:
-    from stlcg_cli._jax import LOOP_OPTIONS, loop_options
+    from stlcg_cli.jaxsetup import LOOP_OPTIONS, loop_options
 
     try:
         jax.jit(jnp.sin, compiler_options=LOOP_OPTIONS).lower(1.0).compile()
@@ -66,7 +66,7 @@ def test_loop_options_are_used_exactly_where_this_xla_takes_them() -> None:
 
 
 def test_programs_compiled_with_the_loop_options_agree_with_the_default() -> None:
-    from stlcg_cli._jax import loop_options
+    from stlcg_cli.jaxsetup import loop_options
 
     def program(x: jax.Array) -> jax.Array:
         def step(carry: jax.Array, row: jax.Array) -> tuple[jax.Array, jax.Array]:

@@ -11,7 +11,7 @@ from jax import export
 
 from stlcg_cli import _lowerings
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning.optimize import ThetaResult
+from stlcg_cli.problem import ThetaResult
 from tests.helpers import SMALL
 
 
@@ -120,7 +120,7 @@ def test_kept_once_compiles_once_per_signature_and_keeps_the_lowering(kept_dir):
 
 
 def test_kept_once_compiles_with_the_options_it_is_given(kept_dir):
-    from stlcg_cli._jax import ONCE_OPTIONS, report_options
+    from stlcg_cli.jaxsetup import ONCE_OPTIONS, report_options
 
     def f(x):
         return jnp.exp(x) - 1

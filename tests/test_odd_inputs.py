@@ -61,9 +61,9 @@ MISSION = "specs/reach-avoid-2d.yaml"
 def plan_doc():
     from pathlib import Path
 
+    from stlcg_cli.judging import SCHEMA_VERSION, mission_digest
     from stlcg_cli.mission.loader import parse_mission
     from stlcg_cli.mission.spaces import design_space
-    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
 
     text = (Path(__file__).resolve().parents[1] / MISSION).read_text()
     space = design_space(parse_mission(text, MISSION))
@@ -73,7 +73,7 @@ def plan_doc():
 
 
 def _load(tmp_path, doc):
-    from stlcg_cli.planning.planfile import load_plan
+    from stlcg_cli.judging import load_plan
 
     path = tmp_path / "plan.json"
     path.write_text(json.dumps(doc))

@@ -18,7 +18,7 @@ from ..errors import SpecError
 if TYPE_CHECKING:
     from ..mission.model import Mission
     from ..mission.spaces import Theta
-    from ..planning.planner import PlanResult
+    from ..planning import PlanResult
 
 #: Method labels of the paper's comparison: planner method plus overrides.
 METHODS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -93,9 +93,9 @@ def trial_identity(trial: Trial) -> dict[str, Any]:
     compares them."""
     from dataclasses import asdict
 
+    from ..judging import mission_digest
     from ..mission.loader import load_mission
-    from ..planning.planfile import mission_digest
-    from ..planning.planner import settings_for
+    from ..planning import settings_for
 
     mission = load_mission(trial.mission)
     method, overrides = METHODS[trial.method]
@@ -110,16 +110,16 @@ def trial_identity(trial: Trial) -> dict[str, Any]:
 
 def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     """Plan one trial, judge it with the default falsifier and its own seed; one row."""
-    from .._jax import init_jax
+    from ..jaxsetup import init_jax
 
     init_jax(x64=True)
     import jax.numpy as jnp
     import numpy as np
 
     from ..io import finite_or_none
-    from ..planning.falsify import FalsifySettings
-    from ..planning.planfile import write_plan
-    from ..planning.planner import falsifier_for, plan, problem_for, settings_for
+    from ..judging import write_plan
+    from ..planning import falsifier_for, plan, problem_for, settings_for
+    from ..problem import FalsifySettings
 
     mission = _mission(trial.mission)
     method, overrides = METHODS[trial.method]
@@ -162,7 +162,7 @@ def _mission(path: str) -> Mission:
     """The mission in ``path``, one object per file content for the process: trials of the
     same mission then share its compiled programs (``planning.programs``)."""
     from ..mission.loader import load_mission
-    from ..planning.programs import kept
+    from ..problem import kept
 
     data = Path(path).read_bytes()
     digest = hashlib.sha256(data).hexdigest()

@@ -44,8 +44,7 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
              time_limit: float, seed: int, output: Path | None, as_json: bool,
              quiet: bool) -> None:
     """The body of `certify`, reporting its cases to ``rep``."""
-    from ..certify.report import certify_document
-    from ..certify.search import certify_plan, check_budget
+    from ..certify import certify_document, certify_plan, check_budget
     from ..errors import SpecError
 
     check_budget(max_boxes, tolerance, time_limit)
@@ -55,19 +54,19 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
         from ..io import check_output
 
         check_output(output, "report", inputs=[plan_file])
-    from .._jax import init_jax
+    from ..jaxsetup import init_jax
 
     init_jax(x64=True)
     from ..io import dumps, write_atomic
-    from ..mission.spaces import theta_arrays
-    from ..mission.traps import mission_warnings
-    from ..planning.outcomes import (
+    from ..judging import (
         certify_constraint_outcomes,
         certify_outcomes,
+        load_plan,
         plan_locations,
+        plan_smoothing,
     )
-    from ..planning.planfile import load_plan
-    from ..planning.verify import plan_smoothing
+    from ..mission.spaces import theta_arrays
+    from ..mission.traps import mission_warnings
     from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import box_progress, certify_summary_lines
 

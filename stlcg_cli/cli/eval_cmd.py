@@ -159,7 +159,7 @@ def _smooth_robustness(
     source: str | None,
 ) -> tuple[np.ndarray, list[tuple[str, float]]]:
     """The smooth robustness trace and each top-level sub-formula's value at t = 0 (JAX)."""
-    from .._jax import init_jax
+    from ..jaxsetup import init_jax
 
     init_jax(x64=True)
     from ..stl.compile import compile_formula

@@ -35,21 +35,25 @@ def falsify(
 def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterations: int,
              seed: int, output: Path | None, as_json: bool) -> None:
     """The body of `falsify`, reporting its cases to ``rep``."""
-    from ..planning.judge import check_falsify_options
+    from ..judging import check_falsify_options
 
     check_falsify_options(budget, restarts, iterations, seed)
     if output is not None:
         from ..io import check_output
 
         check_output(output, "report", inputs=[plan_file])
-    from .._jax import init_jax
+    from ..jaxsetup import init_jax
 
     init_jax(x64=True)
     from ..io import dumps, write_atomic
+    from ..judging import (
+        constraint_outcomes,
+        falsify_document,
+        falsify_plan,
+        load_plan,
+        plan_locations,
+    )
     from ..mission.traps import mission_warnings
-    from ..planning.judge import falsify_document, falsify_plan
-    from ..planning.outcomes import constraint_outcomes, plan_locations
-    from ..planning.planfile import load_plan
     from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import constraint_lines
 

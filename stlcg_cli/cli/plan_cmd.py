@@ -84,8 +84,8 @@ def plan(
 ) -> None:
     """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not (or if
     no plan can exist: status infeasible, with the bound that proves it)."""
-    from .._jax import init_jax
     from ..io import check_output, safe_file_name
+    from ..jaxsetup import init_jax
     from ..mission.loader import load_mission
 
     mission = load_mission(mission_file)
@@ -95,9 +95,9 @@ def plan(
                           "plan file",
                           inputs=[p for p in (mission_file, gain_from, chi_file) if p])
     init_jax(x64=True)
-    from ..planning.planfile import plan_document, write_plan
-    from ..planning.planner import plan as run_plan
-    from ..planning.planner import settings_for
+    from ..judging import plan_document, write_plan
+    from ..planning import plan as run_plan
+    from ..planning import settings_for
     from ._common import round_progress
 
     settings = settings_for(mission, {
@@ -205,7 +205,7 @@ def _mip_inputs(
         examples = np.stack([chi_from_values(space, row, where=f"{chi_file}[{i}]")
                              for i, row in enumerate(rows)])
     if gain_from is not None:
-        from ..planning.planfile import load_plan
+        from ..judging import load_plan
 
         loaded = load_plan(gain_from)
         if "K" not in loaded.theta:

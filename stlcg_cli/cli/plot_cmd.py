@@ -17,8 +17,8 @@ def plot(
     output: Annotated[Path, typer.Option("--output", "-o", help="PNG file to write.")],
 ) -> None:
     """Draw a plan (trajectories, regions, robustness over time) or a bench folder."""
-    from .._jax import init_jax
     from ..io import check_output
+    from ..jaxsetup import init_jax
 
     check_output(output, "figure", inputs=[target])
 

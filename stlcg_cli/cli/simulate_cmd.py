@@ -39,7 +39,7 @@ def simulate(
 
     Exit 0 if every simulated chi satisfies the spec and every hard constraint, 1 otherwise.
     """
-    from .._jax import init_jax
+    from ..jaxsetup import init_jax
     from ..mission.loader import load_mission
     from ..mission.spaces import chi_from_values, exogenous_space
 
@@ -55,7 +55,7 @@ def simulate(
     if mission_file.suffix.lower() == ".json":
         import jax.numpy as jnp
 
-        from ..planning.planfile import load_plan
+        from ..judging import load_plan
 
         loaded = load_plan(mission_file)
         mission = loaded.mission

@@ -52,17 +52,20 @@ def _verify(
     time_limit: float,
 ) -> None:
     """The body of `verify`, reporting its cases to ``rep``."""
-    from .._jax import init_jax
     from ..io import dumps
-    from ..mission.traps import mission_warnings
-    from ..planning.outcomes import (
+    from ..jaxsetup import init_jax
+    from ..judging import (
+        CertifyBudget,
         certify_constraint_outcomes,
         certify_outcomes,
+        check_verify_options,
         constraint_outcomes,
+        load_plan,
         plan_locations,
+        verify_document,
+        verify_plan,
     )
-    from ..planning.planfile import load_plan
-    from ..planning.verify import CertifyBudget, check_verify_options, verify_document, verify_plan
+    from ..mission.traps import mission_warnings
     from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import box_progress, certify_summary_lines, parse_assignments
 

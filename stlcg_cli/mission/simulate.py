@@ -14,9 +14,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import DTypeLike
 
-from .._jax import put
-from .._lowerings import KeptOnce
 from ..dynamics.base import Step
+from ..jaxsetup import put
+from ..lowerings import KeptOnce
 from ..stl import ast
 from ..stl.compile import compile_formula, compile_smooth_formula
 from ..stl.expressions import compile_expression

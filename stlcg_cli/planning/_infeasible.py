@@ -9,17 +9,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._jax import put
+from ..jaxsetup import put
 from ..mission.model import Mission
 from ..mission.spaces import Theta
+from ..problem import FalsifyResult, Problem, UpperBound, summary
+from ..search import SearchReport
 from ..verdicts import PlanStatus
-from ._plan_report import cost_terms
-from ._plan_result import PlanResult, Round
-from ._plan_settings import PlannerSettings
-from .bounds import UpperBound, summary
-from .falsify import FalsifyResult
-from .problem import Problem
-from .search import SearchReport
+from ._report import cost_terms
+from ._result import PlanResult, Round
+from ._settings import PlannerSettings
 
 
 def judge_nominal(problem: Problem, theta: Theta) -> FalsifyResult:

@@ -42,9 +42,9 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
     import jax
     import jax.numpy as jnp
 
+    from ..judging import load_plan
     from ..mission.simulate import formula_fn, rollout_fn, table_names
     from ..mission.spaces import exogenous_space
-    from ..planning.planfile import load_plan
 
     plt = _pyplot()
     loaded = load_plan(plan_path)

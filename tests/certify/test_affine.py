@@ -5,7 +5,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
-from stlcg_cli.certify.affine import affine_loop, structurally_affine
+from stlcg_cli.certify import affine_loop, structurally_affine
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import rollout_fn
 from stlcg_cli.mission.spaces import exogenous_space

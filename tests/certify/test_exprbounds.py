@@ -7,7 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from stlcg_cli.certify.exprbounds import (
+from stlcg_cli.problem import (
     VERTEX_DIMS,
     Affine,
     ExpressionBounder,

@@ -10,8 +10,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stlcg_cli.certify.exprbounds import Affine, ExpressionBounder, to_pair
-from stlcg_cli.certify.intervals import collect_predicates, formula_bounds
+from stlcg_cli.certify import collect_predicates, formula_bounds
+from stlcg_cli.problem import Affine, ExpressionBounder, to_pair
 from stlcg_cli.stl.compile import compile_formula
 from stlcg_cli.stl.parser import parse_formula
 from tests.stl.reference import to_text

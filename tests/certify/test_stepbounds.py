@@ -7,7 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from stlcg_cli.certify.stepbounds import IV, interval_eval_jaxpr, interval_rollout_fn
+from stlcg_cli.certify import IV, interval_eval_jaxpr, interval_rollout_fn
 from stlcg_cli.errors import SpecError
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import rollout_fn

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from stlcg_cli.planning.planfile import mission_digest
+from stlcg_cli.judging import mission_digest
 from tests.helpers import CERTIFY_MISSION as MISSION
 from tests.helpers import run_cli as run
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from stlcg_cli.planning.planfile import mission_digest
+from stlcg_cli.judging import mission_digest
 from tests.helpers import CERTIFY_MISSION as MISSION
 from tests.helpers import invoke
 from tests.reports.junitschema import validate

@@ -30,7 +30,7 @@ def run(*args, cwd=None):
 
 def _never_plan(monkeypatch):
     """Make planning itself an error, so a test shows the check came before any work."""
-    import stlcg_cli.planning.planner as planner
+    import stlcg_cli.planning._planner as planner
 
     def boom(*args, **kwargs):
         raise AssertionError("planning started")

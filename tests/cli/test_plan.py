@@ -130,7 +130,7 @@ def test_plan_bad_input_exits_2(mission, tmp_path):
 
 
 def test_interrupted_plan_leaves_no_file(mission, tmp_path, monkeypatch):
-    import stlcg_cli.planning.planner as planner
+    import stlcg_cli.planning._planner as planner
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt

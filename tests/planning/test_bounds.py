@@ -16,12 +16,12 @@ import jsonschema
 import numpy as np
 import pytest
 
+from stlcg_cli.judging import plan_document
+from stlcg_cli.mip import milp_bound, surrogate_stretch
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import initial_theta
-from stlcg_cli.planning.bounds import interval_bound, milp_bound, surrogate_stretch
-from stlcg_cli.planning.planfile import plan_document
-from stlcg_cli.planning.planner import plan, settings_for
-from stlcg_cli.planning.problem import make_problem
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import interval_bound, make_problem
 from stlcg_cli.stl import ast
 from stlcg_cli.stl.regions import BoxRegion, PolygonRegion
 from stlcg_cli.verdicts import PlanStatus

@@ -10,9 +10,8 @@ import pytest
 from stlcg_cli.errors import SpecError
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import initial_theta, rollout_fn, simulate
-from stlcg_cli.planning.falsify import Falsifier, FalsifySettings
-from stlcg_cli.planning.planner import plan, settings_for
-from stlcg_cli.planning.problem import make_problem
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import Falsifier, FalsifySettings, make_problem
 
 # A kinematic point must end (and stay) within 0.3 of (1, 0) from any start in a box of
 # half-width 0.05. Unconstrained, the best open-loop plan ends centred on px = 1, so px reaches
@@ -150,7 +149,7 @@ def test_a_constraint_no_start_can_meet_is_refused_before_planning():
                                                       "[1.2, null]}") + 1
     # a window that starts later is not refused
     later = FREE + "constraints:\n  start: {expr: 'px', bounds: [0.2, null], window: [1, 2]}\n"
-    from stlcg_cli.planning.constraints import check_initial_feasibility
+    from stlcg_cli.planning import check_initial_feasibility
 
     check_initial_feasibility(parse_mission(later, "m.yaml"))
 
@@ -209,7 +208,7 @@ def test_saturated_loops_are_certified_by_the_interval_engine_soundly():
 
 
 def test_limits_that_never_bind_keep_the_affine_engine():
-    from stlcg_cli.certify.boxbounds import BoxBounder
+    from stlcg_cli.certify import BoxBounder
 
     wide = SATURATED.replace("{ux: [-0.5, 0.5], uy: [null, 0.2]}",
                              "{ux: [-50, 50], uy: [null, 50]}")

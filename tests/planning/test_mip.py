@@ -13,11 +13,11 @@ import pytest
 pytest.importorskip("highspy")
 
 from stlcg_cli.errors import SpecError
+from stlcg_cli.mip import solve_mip
 from stlcg_cli.mission.loader import load_mission, parse_mission
 from stlcg_cli.mission.simulate import robustness_fn
 from stlcg_cli.mission.spaces import exogenous_space
-from stlcg_cli.planning.mip import solve_mip
-from stlcg_cli.planning.planner import plan, settings_for
+from stlcg_cli.planning import plan, settings_for
 from tests.helpers import REACH_AVOID
 
 LINE = """
@@ -166,7 +166,7 @@ def test_planner_judges_the_mip_plan_with_the_falsifier(reach_avoid):
 
 def test_quadratic_costs_enter_the_objective_by_tangents(reach_avoid):
     from stlcg_cli.mission.loader import parse_mission as parse
-    from stlcg_cli.planning.problem import make_problem
+    from stlcg_cli.problem import make_problem
 
     text = reach_avoid.text
     costly = parse(text.rstrip() + "\ncost:\n  input_weights: {vx: 5.0, vy: 5.0}\n",

@@ -13,10 +13,10 @@ from hypothesis import strategies as st
 
 pytest.importorskip("highspy")
 
+from stlcg_cli.mip import UNUSED, Bounded, value_bounds
+from stlcg_cli.mip._build import _Builder, solve_mip
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.spaces import exogenous_space
-from stlcg_cli.planning.mip import _Builder, solve_mip
-from stlcg_cli.planning.mip_values import UNUSED, Bounded, value_bounds
 from stlcg_cli.stl.parser import parse_formula
 from tests.helpers import pinned_encoder, solve_top
 from tests.stl.reference import exact_trace

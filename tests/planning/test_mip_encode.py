@@ -11,8 +11,7 @@ from hypothesis import strategies as st
 
 pytest.importorskip("highspy")
 
-from stlcg_cli.planning.milp import LinExpr
-from stlcg_cli.planning.mip_predicates import NotEncodableError
+from stlcg_cli.mip import LinExpr, NotEncodableError
 from stlcg_cli.stl.parser import parse_formula
 from tests.helpers import pinned_encoder, solve_top
 from tests.stl.reference import exact_trace

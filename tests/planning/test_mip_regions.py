@@ -11,10 +11,10 @@ import pytest
 pytest.importorskip("highspy")
 
 from stlcg_cli.certify import CERTIFIED, certify_plan
+from stlcg_cli.mip import solve_mip
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import simulate
 from stlcg_cli.mission.spaces import exogenous_space
-from stlcg_cli.planning.mip import solve_mip
 from stlcg_cli.stl.compile import robustness
 from stlcg_cli.stl.parser import parse_formula
 from tests.helpers import pinned_encoder, solve_top

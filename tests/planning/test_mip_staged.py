@@ -13,10 +13,9 @@ import numpy as np
 import pytest
 
 from stlcg_cli.bench.families import generate
+from stlcg_cli.mip import coarsening, solve_mip, solve_staged
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning.mip import solve_mip
-from stlcg_cli.planning.mip_staged import coarsening, solve_staged
-from stlcg_cli.planning.problem import corners, make_problem
+from stlcg_cli.problem import corners, make_problem
 
 REACH = """
 name: staged

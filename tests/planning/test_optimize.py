@@ -6,7 +6,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from stlcg_cli.planning.optimize import projected_adam
+from stlcg_cli.problem import projected_adam
 
 
 def _quadratic(theta, target):

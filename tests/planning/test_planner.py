@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning.falsify import Falsifier, FalsifySettings
-from stlcg_cli.planning.planner import plan, settings_for
-from stlcg_cli.planning.problem import corners, latin_hypercube, make_problem
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import Falsifier, FalsifySettings, corners, latin_hypercube, make_problem
 from tests.helpers import SMALL
 
 # A kinematic point must end (and stay) within 0.3 of (1, 0) from any start in a box of
@@ -128,7 +127,7 @@ def test_settings_precedence_and_validation(mission):
 
 def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list[float]):
     """A stand-in compiled optimiser: at each step scale, (start loss, best loss)."""
-    from stlcg_cli.planning.optimize import ThetaResult
+    from stlcg_cli.problem import ThetaResult
 
     def stepped(theta, examples, mask, step):
         scale = round(float(step), 6)
@@ -147,7 +146,7 @@ def one_core(monkeypatch):
 
 
 def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
-    from stlcg_cli.planning.planner import RETRY_STEPS, optimise_round
+    from stlcg_cli.planning import RETRY_STEPS, optimise_round
 
     calls: list[float] = []
     # the full step never beats the start (0.09), a fifth of it does
@@ -159,7 +158,7 @@ def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
 
 
 def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss(one_core):
-    from stlcg_cli.planning.planner import optimise_round
+    from stlcg_cli.planning import optimise_round
 
     calls: list[float] = []
     stepped = _stepped_fake({1.0: (0.09, 0.05)}, calls)
@@ -217,7 +216,7 @@ def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypa
 def test_more_counterexamples_per_round_are_distinct_and_violating():
     import numpy as np
 
-    from stlcg_cli.planning.falsify import FalsifyResult
+    from stlcg_cli.problem import FalsifyResult
 
     result = FalsifyResult(
         chi=np.array([0.0, 0.0]), rho=-1.0, rho_smooth=-1.0, formulas=np.zeros(1),

@@ -6,10 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import stlcg_cli.planning.planner as planner_mod
+import stlcg_cli.planning._planner as planner_mod
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning import programs
-from stlcg_cli.planning.planner import plan, settings_for
+from stlcg_cli.planning import plan, programs, settings_for
 from tests.helpers import SMALL
 
 FAST = {"max_rounds": 2, "inner_iterations": 20, "adversary_budget": 16,

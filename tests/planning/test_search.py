@@ -14,14 +14,13 @@ import numpy as np
 import pytest
 
 from stlcg_cli.errors import SpecError
+from stlcg_cli.judging import plan_document
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import initial_theta
+from stlcg_cli.planning import plan, settings_for
 from stlcg_cli.planning import search as search_mod
-from stlcg_cli.planning.optimize import make_theta_optimizer, projected_adam
-from stlcg_cli.planning.planfile import plan_document
-from stlcg_cli.planning.planner import plan, settings_for
-from stlcg_cli.planning.problem import make_problem
-from stlcg_cli.planning.search import MultiStart, SearchSettings, draw_starts, loss_at
+from stlcg_cli.problem import make_problem, make_theta_optimizer, projected_adam
+from stlcg_cli.search import MultiStart, SearchSettings, draw_starts, loss_at
 from tests.helpers import SMALL
 
 SCHEMA = Path(__file__).parents[2] / "stlcg_cli" / "schemas" / "plan.schema.json"
@@ -174,7 +173,7 @@ def test_loss_at_the_mission_k_is_the_planner_loss(moat):
     theta = {"u": jnp.asarray(np.random.default_rng(1).uniform(-1, 1, (16, 2)))}
     examples = jnp.asarray([[0.0, 0.0], [0.05, 0.05]])
     mask = jnp.asarray([True, True])
-    from stlcg_cli.planning.optimize import example_loss
+    from stlcg_cli.problem import example_loss
 
     for objective in ("mean", "soft-worst"):
         want = example_loss(problem, objective, 10.0)(theta, examples, mask)

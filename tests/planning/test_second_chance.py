@@ -8,10 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-import stlcg_cli.planning.planner as planner_mod
+import stlcg_cli.planning._planner as planner_mod
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning.falsify import Falsifier
-from stlcg_cli.planning.planner import plan, settings_for
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import Falsifier
 from tests.helpers import SMALL
 
 FAST = {"max_rounds": 6, "adversary_budget": 16,

@@ -10,9 +10,9 @@ import numpy as np
 
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.spaces import design_space
-from stlcg_cli.planning._mip_seed import _seed_slack
-from stlcg_cli.planning.problem import make_problem
-from stlcg_cli.planning.search import SearchSettings
+from stlcg_cli.problem import make_problem
+from stlcg_cli.search import SearchSettings
+from stlcg_cli.search._mip_seed import _seed_slack
 
 # the start sits at the arena's centre: both sides of the two-sided margin tie there
 CENTRE = """

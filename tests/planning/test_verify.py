@@ -10,7 +10,7 @@ import pytest
 import stlcg_cli as sp
 from stlcg_cli.cli.exits import EXIT_CODES, exit_code
 from stlcg_cli.mission.simulate import simulate, table_names
-from stlcg_cli.planning.problem import sample_uniform
+from stlcg_cli.problem import sample_uniform
 from tests.helpers import SMALL
 
 

@@ -60,8 +60,8 @@ def test_smooth_equality_stays_within_the_error_bound_and_its_gradient_is_right(
 
 
 def test_interval_bounds_of_an_equality_bracket_its_margin():
-    from stlcg_cli.certify.boxbounds import margin_bounds
-    from stlcg_cli.certify.exprbounds import ExpressionBounder
+    from stlcg_cli.certify import margin_bounds
+    from stlcg_cli.problem import ExpressionBounder
 
     rng = np.random.default_rng(2)
     n = 9

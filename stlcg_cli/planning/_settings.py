@@ -1,0 +1,157 @@
+"""The planner's settings: defaults, the mission's ``planner:`` block, then explicit overrides,
+each checked (``settings_for``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+from ..errors import SpecError
+from ..limits import check_count, check_smoothing
+from ..mission.model import Mission
+from ..problem import CONSTRAINT_WEIGHT, OBJECTIVES, FalsifySettings
+from ..search import SearchSettings
+from ..search import validate as validate_search
+
+METHODS = ("cg", "dr", "nominal", "mip")
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Every setting of a planning run (the mission's ``planner:`` block, then flags)."""
+
+    method: str = "cg"
+    initial_examples: int = 8
+    max_rounds: int = 10
+    #: cg: counterexamples added per round (the worst case, then its runners-up)
+    counterexamples: int = 1
+    smoothing: float = 1000.0
+    tolerance: float = 0.1
+    inner_iterations: int = 500
+    learning_rate: float = 0.05
+    objective: str = "mean"
+    temperature: float = 10.0
+    dr_examples: int = 32
+    adversary_budget: int = 512
+    adversary_restarts: int = 16
+    adversary_iterations: int = 100
+    mip_time_limit: float = 60.0
+    mip_facets: int = 16
+    #: mu of the exact penalty on hard-constraint violation (see ``problem.Problem``).
+    constraint_weight: float = CONSTRAINT_WEIGHT
+    # the global search for the starting design (see ``search``)
+    search: str = "auto"
+    starts: int = 16
+    continuation: bool = True
+    mip_seed: str = "auto"
+    mip_seed_time_limit: float = 15.0
+    #: the MILP that bounds the robustness any design reaches (proves infeasibility)
+    bound_time_limit: float = 30.0
+
+    def falsify_settings(self) -> FalsifySettings:
+        return FalsifySettings(
+            budget=self.adversary_budget,
+            restarts=self.adversary_restarts,
+            iterations=self.adversary_iterations,
+        )
+
+    def search_settings(self) -> SearchSettings:
+        return SearchSettings(
+            mode=self.search,
+            starts=self.starts,
+            continuation=self.continuation,
+            mip_seed=self.mip_seed,
+            mip_time_limit=self.mip_seed_time_limit,
+            bound_time_limit=self.bound_time_limit,
+            mip_facets=self.mip_facets,
+            smoothing=self.smoothing,
+            iterations=self.inner_iterations,
+            learning_rate=self.learning_rate,
+            objective=self.objective,
+            temperature=self.temperature,
+        )
+
+
+#: planner: keys of a mission file, each the PlannerSettings field of the same name.
+_FROM_MISSION = (
+    "method",
+    "initial_examples",
+    "max_rounds",
+    "counterexamples",
+    "smoothing",
+    "tolerance",
+    "inner_iterations",
+    "adversary_iterations",
+    "objective",
+    "dr_examples",
+    "mip_time_limit",
+    "mip_facets",
+    "search",
+    "starts",
+    "continuation",
+    "mip_seed",
+    "mip_seed_time_limit",
+    "bound_time_limit",
+)
+
+
+def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -> PlannerSettings:
+    """Defaults, then the mission's planner block, then explicit overrides (None = unset)."""
+    values: dict[str, Any] = {}
+    for key in _FROM_MISSION:
+        if key in mission.planner:
+            values[key] = mission.planner[key]
+    for key, value in (overrides or {}).items():
+        if value is not None:
+            values[key] = value
+    settings = replace(PlannerSettings(), **values)
+    if settings.method not in METHODS:
+        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'")
+    if settings.objective not in OBJECTIVES:
+        raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
+                        f"got '{settings.objective}'")
+    for name in ("initial_examples", "max_rounds", "counterexamples", "inner_iterations",
+                 "dr_examples",
+                 "adversary_budget", "adversary_restarts", "adversary_iterations"):
+        label = _setting_label(name)
+        if int(getattr(settings, name)) < 1:
+            raise SpecError(f"{label} must be at least 1, got {getattr(settings, name)}")
+        check_count(name, int(getattr(settings, name)), option=label)
+    if not settings.mip_time_limit > 0:
+        raise SpecError(f"{_setting_label('mip_time_limit')} must be positive, got "
+                        f"{settings.mip_time_limit}")
+    if int(settings.mip_facets) < 4:
+        raise SpecError(f"{_setting_label('mip_facets')} must be at least 4, got "
+                        f"{settings.mip_facets}")
+    check_smoothing(float(settings.smoothing), _setting_label("smoothing"))
+    if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
+        raise SpecError(f"constraint_weight must be a positive number, got "
+                        f"{settings.constraint_weight}")
+    if int(settings.starts) < 1:
+        raise SpecError(f"{_setting_label('starts')} must be at least 1, got {settings.starts}")
+    validate_search(settings.search_settings())
+    check_count("starts", int(settings.starts), option=_setting_label("starts"))
+    return settings
+
+
+#: The `stlplan plan` option of each planner setting that has one.
+_OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
+            "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
+            "smoothing": "--smoothing", "mip_time_limit": "--time-limit",
+            "mip_facets": "--facets", "starts": "--starts",
+            "bound_time_limit": "--bound-time-limit"}
+
+
+def _setting_label(name: str) -> str:
+    """A planner setting as messages name it: the mission's key and its option, if any."""
+    option = _OPTIONS.get(name)
+    where = option or "the mission's planner block"
+    return f"planner setting {name} ({where})"
+
+
+
+def settings_dict(settings: PlannerSettings) -> dict[str, Any]:
+    """The settings as a plain dict (for the plan file)."""
+    return asdict(settings)
