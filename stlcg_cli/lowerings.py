@@ -23,12 +23,27 @@ import functools
 import hashlib
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from .io import write_atomic
 
 if TYPE_CHECKING:
-    from .mission.model import Mission
+    from collections.abc import Callable as _Callable
+
+
+class Mission(Protocol):
+    """What a program's key reads of a mission (``mission.Mission`` has it)."""
+
+    @property
+    def text(self) -> str: ...
+
+    @property
+    def model(self) -> _HasDiscretize: ...
+
+
+class _HasDiscretize(Protocol):
+    @property
+    def discretize(self) -> _Callable[..., Any]: ...
 
 #: JAX flags that change what a function lowers to.
 _FLAGS = ("jax_enable_x64", "jax_numpy_dtype_promotion", "jax_numpy_rank_promotion",
@@ -39,7 +54,7 @@ _SUFFIX = ".jaxexport"
 @functools.cache
 def source_digest() -> str:
     """SHA-256 of this package's Python source and its STL grammar."""
-    from .stl._grammar import grammar_text
+    from .grammar_file import grammar_text
 
     root = Path(__file__).resolve().parent
     digest = hashlib.sha256(grammar_text().encode())

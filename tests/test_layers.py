@@ -1,8 +1,11 @@
 """The layering rules, checked on the source: a pure core under a thin CLI shell.
 
-Only ``stlcg_cli/cli/`` imports typer, rich or ``stlcg_cli.cli``; no module imports another
-package's private names (``from ..stl.compile import _Compiler``), so each package's public
-surface is what others may use.
+Every package has a rank (``RANKS``) and imports only from packages of a lower rank or its
+own, lazy imports inside functions included, so the package graph has no cycle. Only
+``stlcg_cli/cli/`` imports typer, rich or ``stlcg_cli.cli``; no module imports another
+package's private names (``from ..stl.compile import _Compiler``) or private modules
+(``from ..mip._build import solve_mip``): each package's face (its ``__init__.py``) is what
+others may use.
 """
 
 from __future__ import annotations
@@ -12,6 +15,26 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "stlcg_cli"
 SHELL_ONLY = ("typer", "rich", "stlcg_cli.cli")
+
+#: The layers, lowest first: a package may import only from its own rank or below. The
+#: top-level modules (errors, io, limits, verdicts, arrays, jaxsetup, lowerings, traces,
+#: resampling) are rank 0 with the package's face at the top.
+RANKS = {
+    "": 0,  # stlcg_cli's own modules
+    "stl": 1,
+    "dynamics": 2,
+    "mission": 3,
+    "reports": 3,
+    "problem": 4,
+    "mip": 5,
+    "certify": 5,
+    "search": 6,
+    "planning": 7,
+    "judging": 8,
+    "bench": 9,
+    "plots": 10,
+    "cli": 11,
+}
 
 
 def modules() -> list[Path]:
@@ -40,6 +63,63 @@ def imports(path: Path) -> list[tuple[str, list[str], int]]:
 
 def test_the_package_has_modules():
     assert len(modules()) > 50
+
+
+def package_of(module: str) -> str | None:
+    """The subpackage a stlcg_cli module belongs to ("" for the top level), else None."""
+    parts = module.split(".")
+    if parts[0] != "stlcg_cli":
+        return None
+    if len(parts) == 1:
+        return "__face__"
+    if (PACKAGE / parts[1]).is_dir():
+        return parts[1]
+    return ""
+
+
+def test_every_package_has_a_rank():
+    packages = {p.name for p in PACKAGE.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert packages <= set(RANKS), sorted(packages - set(RANKS))
+
+
+def test_imports_point_down_the_ranks():
+    bad = []
+    for p in modules():
+        own = package_of(".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts))
+        if own in (None, "__face__") or p == PACKAGE / "__init__.py":
+            continue
+        for mod, names, line in imports(p):
+            target = package_of(mod)
+            if target is None:
+                continue
+            if target == "__face__":  # from stlcg_cli import __version__ (or a subpackage)
+                if all(n == "__version__" for n in names):
+                    continue
+                bad.append(f"{p.relative_to(PACKAGE)}:{line}: imports the face {names}")
+                continue
+            if RANKS[target] > RANKS[own]:
+                bad.append(f"{p.relative_to(PACKAGE)}:{line}: {own} ({RANKS[own]}) imports "
+                           f"{mod} ({target}, {RANKS[target]})")
+    assert not bad, bad
+
+
+def test_no_private_module_is_imported_from_another_package():
+    bad = []
+    for p in modules():
+        own = ".".join(p.relative_to(PACKAGE.parent).parts[:-1])
+        for mod, names, line in imports(p):
+            parts = mod.split(".")
+            if not mod.startswith("stlcg_cli.") or len(parts) < 3:
+                continue
+            package = ".".join(parts[:2])
+            private = any(part.startswith("_") for part in parts[2:])
+            if private and not (own == package or own.startswith(package + ".")):
+                bad.append(f"{p.relative_to(PACKAGE)}:{line}: {mod}")
+            # a package's private module by name: from ..mip import _build
+            if len(parts) == 2 and any(n.startswith("_") and n != "__version__"
+                                       for n in names) and not own.startswith(mod):
+                bad.append(f"{p.relative_to(PACKAGE)}:{line}: {mod} {names}")
+    assert not bad, bad
 
 
 def test_only_the_cli_imports_the_shell():

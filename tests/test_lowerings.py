@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from jax import export
 
-from stlcg_cli import _lowerings
+from stlcg_cli import lowerings as _lowerings
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.problem import ThetaResult
 from tests.helpers import SMALL

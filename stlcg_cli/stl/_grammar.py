@@ -11,7 +11,6 @@ import hashlib
 import os
 import re
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 
 from lark import Lark, Token, Tree
@@ -19,6 +18,7 @@ from lark import __version__ as lark_version
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import SpecError
+from ..grammar_file import grammar_text as grammar_text
 from ._units import TIME_UNITS
 
 _TOKEN_NAMES = {
@@ -38,15 +38,6 @@ _TOKEN_NAMES = {
     "COLON": "':'",
     "$END": "end of input",
 }
-
-
-def grammar_text() -> str:
-    """The grammar: package data in an installed wheel, ``grammars/`` in a source checkout."""
-    packaged = resources.files("stlcg_cli").joinpath("grammars/stl.lark")
-    if packaged.is_file():
-        return packaged.read_text(encoding="utf-8")
-    source_tree = Path(__file__).resolve().parents[2] / "grammars" / "stl.lark"
-    return source_tree.read_text(encoding="utf-8")
 
 
 def _grammar_cache(grammar: str) -> str | bool:

@@ -140,9 +140,9 @@ def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list
 
 @pytest.fixture
 def one_core(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as ahead_mod
 
-    monkeypatch.setattr(planner_mod, "spare_core", lambda: False)
+    monkeypatch.setattr(ahead_mod, "spare_core", lambda: False)
 
 
 def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
@@ -174,7 +174,7 @@ def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss(o
 
 
 def test_work_ahead_on_the_spare_core_changes_nothing(mission, monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     settings = settings_for(mission, {"learning_rate": 0.05, **FAST_ADVERSARY})
     results = []
@@ -188,7 +188,7 @@ def test_work_ahead_on_the_spare_core_changes_nothing(mission, monkeypatch):
 
 
 def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
     for table, best in [({1.0: (0.09, 0.09), 0.2: (0.09, 0.07), 0.04: (0.09, 0.08)}, 0.07),
@@ -201,7 +201,7 @@ def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
 
 
 def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
     for table, expected in [({1.0: (0.09, 0.05), 0.2: (0.09, 0.01)}, [1.0]),

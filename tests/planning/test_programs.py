@@ -6,9 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import stlcg_cli.planning._planner as planner_mod
+import stlcg_cli.planning._ahead as ahead_mod
+import stlcg_cli.planning._run as run_mod
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning import plan, programs, settings_for
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import _programs as programs
 from tests.helpers import SMALL
 
 FAST = {"max_rounds": 2, "inner_iterations": 20, "adversary_budget": 16,
@@ -46,8 +48,8 @@ def test_a_second_plan_of_the_same_mission_compiles_nothing(monkeypatch):
     mission = parse_mission(SMALL, "small.yaml")
     settings = settings_for(mission, FAST)
     made: list[str] = []
-    real_optimizer = planner_mod.make_theta_optimizer
-    real_problem = planner_mod.make_problem
+    real_optimizer = ahead_mod.make_theta_optimizer
+    real_problem = run_mod.make_problem
 
     def count_optimizer(*args, **kwargs):
         made.append("optimizer")
@@ -57,8 +59,8 @@ def test_a_second_plan_of_the_same_mission_compiles_nothing(monkeypatch):
         made.append("problem")
         return real_problem(*args, **kwargs)
 
-    monkeypatch.setattr(planner_mod, "make_theta_optimizer", count_optimizer)
-    monkeypatch.setattr(planner_mod, "make_problem", count_problem)
+    monkeypatch.setattr(ahead_mod, "make_theta_optimizer", count_optimizer)
+    monkeypatch.setattr(run_mod, "make_problem", count_problem)
     first = plan(mission, settings, 3)
     second = plan(mission, settings, 3)
     assert made == ["problem", "optimizer"]

@@ -18,7 +18,7 @@ from stlcg_cli.judging import plan_document
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.mission.simulate import initial_theta
 from stlcg_cli.planning import plan, settings_for
-from stlcg_cli.planning import search as search_mod
+from stlcg_cli.search import _search as search_mod
 from stlcg_cli.problem import make_problem, make_theta_optimizer, projected_adam
 from stlcg_cli.search import MultiStart, SearchSettings, draw_starts, loss_at
 from tests.helpers import SMALL

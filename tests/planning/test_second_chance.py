@@ -8,7 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-import stlcg_cli.planning._planner as planner_mod
+import stlcg_cli.planning._ahead as ahead_mod
+import stlcg_cli.planning._second_chance as second_mod
 from stlcg_cli.mission.loader import parse_mission
 from stlcg_cli.planning import plan, settings_for
 from stlcg_cli.problem import Falsifier
@@ -30,13 +31,14 @@ def _scripted(monkeypatch, rhos):
 
     monkeypatch.setattr(Falsifier, "__call__", fake)
     calls = []
-    real_search = planner_mod.search_start
+    real_search = second_mod.search_start
 
     def search(problem, settings, *args, **kwargs):
         calls.append(settings.mode)
         return real_search(problem, settings, *args, **kwargs)
 
-    monkeypatch.setattr(planner_mod, "search_start", search)
+    monkeypatch.setattr(ahead_mod, "search_start", search)
+    monkeypatch.setattr(second_mod, "search_start", search)
     return calls
 
 
@@ -84,4 +86,4 @@ def test_an_improving_loop_is_left_alone(mission, monkeypatch):
     ((-0.3, 0.500), (-0.3, 0.496), True),  # objective -0.8 %: within the 1 % tolerance
 ])
 def test_has_stalled_needs_both_score_and_objective_flat(before, now, expected):
-    assert planner_mod.has_stalled(before, now) is expected
+    assert second_mod.has_stalled(before, now) is expected
