@@ -7,7 +7,6 @@ each other.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Callable, Iterator
@@ -16,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import SpecError
-from ..io import read_text_file
+from ..io import parse_json, read_text_file
 
 if TYPE_CHECKING:
     from ..stl import ast
@@ -100,9 +99,8 @@ def read_chi_file(path: Path) -> list[dict[str, object]]:
     NaN, Infinity and overflowing numbers such as 1e999 are located errors)."""
     text = read_text_file(path, "chi file")
     try:
-        data = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
-    except json.JSONDecodeError as err:
-        raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
+        data = parse_json(text, path, "chi file", parse_constant=_refuse_constant,
+                          parse_float=_finite_float)
     except _NonFiniteError as bad:
         raise _non_finite_error(path, text, bad.literal) from None
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:

@@ -36,7 +36,8 @@ def certify(
     Exit 0 certified (spec lower bound > 0 and every constraint margin's >= 0), 1 violated (a
     counterexample), 4 inconclusive.
     """
-    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file),
+                   outputs={"--output": output}) as rep:
         _certify(rep, plan_file, max_boxes, tolerance, time_limit, seed, output, as_json, quiet)
 
 
@@ -54,7 +55,7 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     if output is not None:
         from ..io import check_output
 
-        check_output(output, "report", inputs=[plan_file])
+        check_output(output, "report", inputs=[plan_file], others={"--junit": rep.junit})
     from .._jax import init_jax
 
     init_jax(x64=True)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,12 +34,15 @@ class Reporter:
     suites: list[Suite] = field(default_factory=list)
     warnings: list[SpecError] = field(default_factory=list)
 
-    def check_target(self, inputs: Sequence[str | Path] = ()) -> None:
-        """Refuse a --junit target that cannot be written (before any work is done)."""
+    def check_target(self, inputs: Sequence[str | Path] = (),
+                     others: Mapping[str, Path | None] | None = None) -> None:
+        """Refuse a --junit target that cannot be written, is an input or is another output
+        (``others``: option -> path) of the command, before any work is done."""
         if self.junit is not None:
             from ..io import check_output
 
-            check_output(self.junit, "JUnit report", inputs=inputs, option="--junit")
+            check_output(self.junit, "JUnit report", inputs=inputs, option="--junit",
+                         others=others)
 
     @property
     def wanted(self) -> bool:
@@ -74,11 +77,13 @@ class Reporter:
 @contextmanager
 def reporting(
     command: str, junit: Path | None, github: bool, *, as_json: bool = False,
-    subject: str = "input",
+    subject: str = "input", outputs: Mapping[str, Path | None] | None = None,
 ) -> Iterator[Reporter]:
-    """A Reporter for a command; on bad input the reports get an error case (then exit 2)."""
+    """A Reporter for a command; on bad input the reports get an error case (then exit 2).
+    ``outputs`` are the command's other output files (option -> path), which the JUnit
+    report may not be."""
     reporter = Reporter(command, junit, github, as_json)
-    reporter.check_target([subject])
+    reporter.check_target([subject], outputs)
     try:
         yield reporter
     except SpecError as err:

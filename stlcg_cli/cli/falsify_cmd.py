@@ -28,7 +28,8 @@ def falsify(
 ) -> None:
     """Find the chi that minimises the plan's exact robustness, and for each hard constraint
     the chi that minimises its margin. Exit 1 if the robustness is <= 0 or a margin < 0."""
-    with reporting("falsify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+    with reporting("falsify", junit, github, as_json=as_json, subject=str(plan_file),
+                   outputs={"--output": output}) as rep:
         _falsify(rep, plan_file, budget, restarts, iterations, seed, output, as_json)
 
 
@@ -41,7 +42,7 @@ def _falsify(rep: Reporter, plan_file: Path, budget: int, restarts: int, iterati
     if output is not None:
         from ..io import check_output
 
-        check_output(output, "report", inputs=[plan_file])
+        check_output(output, "report", inputs=[plan_file], others={"--junit": rep.junit})
     from .._jax import init_jax
 
     init_jax(x64=True)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import SpecError
-from ..io import dumps, finite_or_none, read_text_file
+from ..io import dumps, finite_or_none, parse_json, read_text_file
 from ..mission.loader import parse_mission
 from ..mission.model import Mission
 from ..mission.spaces import design_space, exogenous_space
@@ -185,11 +185,7 @@ def load_plan(path: str | Path) -> LoadedPlan:
     path = Path(path)
     source = str(path)
     text = read_text_file(path, "plan file")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise SpecError(f"{source}:{err.lineno}:{err.colno}: not a valid plan file (bad or "
-                        f"truncated JSON: {err.msg})") from None
+    doc = parse_json(text, source, "plan file")
     if not isinstance(doc, dict) or "schema_version" not in doc:
         raise SpecError(f"{source}: not a stlplan plan file (no schema_version)")
     if doc["schema_version"] != SCHEMA_VERSION:

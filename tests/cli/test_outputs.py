@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -159,3 +160,112 @@ def test_broken_pipe_is_quiet(tmp_path):
     proc = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=120)
     assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
     assert "rc=141" in proc.stderr, proc.stderr
+
+
+# ---------------------------------------------------------------- outputs that are not files
+
+
+def _plan_file(folder, mission_text=SMALL):
+    import json
+
+    from stlcg_cli.mission.loader import parse_mission
+    from stlcg_cli.mission.spaces import design_space
+    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
+
+    space = design_space(parse_mission(mission_text, "m.yaml"))
+    path = folder / "p.json"
+    path.write_text(json.dumps({
+        "schema_version": SCHEMA_VERSION,
+        "mission": {"text": mission_text, "sha256": mission_digest(mission_text)},
+        "theta": {k: v.tolist() for k, v in space.init.items()}}))
+    return path
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+@pytest.mark.parametrize("command", ["plan", "falsify", "certify", "simulate", "check"])
+def test_an_output_that_is_a_device_or_fifo_is_refused_and_left_alone(tmp_path, monkeypatch,
+                                                                       kind, command):
+    _never_plan(monkeypatch)
+    node = tmp_path / "node"
+    if kind == "fifo":
+        os.mkfifo(node)
+    else:  # a private /dev/null, never the machine's own
+        os.mknod(node, stat.S_IFCHR | 0o600, os.makedev(1, 3))
+    mission = tmp_path / "m.yaml"
+    mission.write_text(SMALL)
+    plan = _plan_file(tmp_path)
+    option = "--junit" if command == "check" else "-o"
+    subject = plan if command in ("falsify", "certify") else mission
+    result = run(command, subject, option, node)
+    assert result.exit_code == 2, result.output
+    assert "not a regular file" in result.stderr
+    assert stat.S_IFMT(os.lstat(node).st_mode) == (stat.S_IFIFO if kind == "fifo"
+                                                    else stat.S_IFCHR)
+
+
+def _path_options():
+    """Every command's file options and arguments, found from its signature: (command,
+    outputs, inputs), where outputs are the options named output or junit."""
+    import typing
+
+    import typer
+
+    from stlcg_cli.cli.app import app as the_app
+
+    group = typer.main.get_command(the_app)
+    found = []
+    for name, command in group.commands.items():
+        hints = typing.get_type_hints(command.callback, include_extras=True)
+        # check's SPEC... are strings, which name files when they end in .yaml or start with @
+        paths = [p for p in command.params
+                 if "Path" in str(hints.get(p.name)) or (name, p.name) == ("check", "specs")]
+        outputs = [p for p in paths if p.name in ("output", "junit")]
+        inputs = [p for p in paths if p not in outputs]
+        if outputs:
+            found.append((name, outputs, inputs))
+    return found
+
+
+def _pairs():
+    out = []
+    for command, outputs, inputs in _path_options():
+        for i, a in enumerate(outputs):
+            for b in [*outputs[i + 1:], *inputs]:
+                out.append((command, a.opts[0], b.opts[0] if b.opts[0].startswith("-")
+                            else None))
+    return out
+
+
+def test_every_command_with_an_output_is_covered():
+    commands = {c for c, _, _ in _pairs()}
+    assert commands == {"check", "plan", "falsify", "verify", "certify", "simulate", "bench",
+                        "plot"}
+
+
+@pytest.mark.parametrize("command, output, other", _pairs())
+def test_no_two_files_of_one_command_are_the_same_file(tmp_path, monkeypatch, command, output,
+                                                        other):
+    """Generically, from every command's signature: an output that is another output or an
+    input of the same command is refused (exit 2) and the file is left as it was."""
+    _never_plan(monkeypatch)
+    mission = tmp_path / "m.yaml"
+    mission.write_text(SMALL)
+    plan = _plan_file(tmp_path)
+    subject = plan if command in ("falsify", "verify", "certify", "plot") else mission
+    if other is None:  # the output is the command's own argument
+        shared, args = subject, [command, subject, output, subject]
+    elif other in ("--output", "--junit"):  # two outputs
+        shared = tmp_path / "report.out"
+        args = [command, subject, output, shared, other, shared]
+    else:  # an input option (--chi-file, --gain-from): the shared file is that input
+        shared = tmp_path / "input.json"
+        shared.write_text('[{"px": 0.0}]')
+        args = [command, subject, output, shared, other, shared]
+    before = shared.read_bytes() if shared.exists() else None
+    listing = sorted(p.name for p in tmp_path.iterdir())
+    result = run(*args)
+    assert result.exit_code == 2, result.output
+    assert any(words in result.stderr for words in ("same file", "also an input", "is a file")), \
+        result.stderr
+    assert (shared.read_bytes() if shared.exists() else None) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == listing
