@@ -149,3 +149,45 @@ def test_did_you_mean_is_deterministic():
     # two equally close candidates: the answer does not depend on set iteration order
     answers = {did_you_mean("ab", set(c)) for c in (["aa", "bb"], ["bb", "aa"])}
     assert len(answers) == 1
+
+
+# ------------------------------------------------------------------- printable user text
+
+BREAKS = ["\n", "\r", "\r\n", "\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\u2029"]
+
+
+def _command_lines(text: str) -> list[str]:
+    """Lines a CI runner might read as workflow commands (any line break, blanks trimmed)."""
+    return [line for line in text.splitlines() if line.lstrip().startswith("::")]
+
+
+@pytest.mark.parametrize("brk", BREAKS)
+def test_user_text_cannot_start_a_line_of_an_error(brk):
+    from stlcg_cli.errors import printable
+
+    forged = f"a{brk}::error file=x.yaml::FORGED"
+    err = SpecError(f"unknown key '{forged}'", source=f"m{brk}::warning::x.yaml",
+                    text=f"key: 1\n  ::error file=x::FORGED {brk}y\n", line=2, column=3)
+    assert _command_lines(str(err)) == []
+    assert _command_lines(printable(forged)) == []
+    assert _command_lines(printable(f"  ::notice::x\n{forged}")) == []
+    assert "\\" in printable(forged, lines=False)
+
+
+def test_printable_escapes_controls_and_surrogates_and_keeps_ordinary_text():
+    from stlcg_cli.errors import printable
+
+    assert printable("plain: a/b.yaml, é, 50%") == "plain: a/b.yaml, é, 50%"
+    assert printable("a\x1b[31mb\x00c\ud800") == "a\\x1b[31mb\\x00c\\ud800"
+    assert printable("two\nlines") == "two\nlines"
+    assert printable("two\nlines", lines=False) == "two\\nlines"
+    assert printable("::x") == "\\::x" and printable("::x", leading=False) == "::x"
+
+
+def test_the_caret_stays_under_its_character_when_the_line_is_escaped():
+    err = SpecError("here", text="a\x1bb @", line=1, column=5)
+    lines = str(err).splitlines()
+    assert lines[1] == "    a\\x1bb @" and lines[1][lines[2].index("^")] == "@"
+    err = SpecError("here", text="  ::error x", line=1, column=5)
+    lines = str(err).splitlines()
+    assert lines[1] == "      \\::error x" and lines[1][lines[2].index("^")] == "e"

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import SpecError
+from ..errors import SpecError, printable
 from ..io import parse_json, read_text_file
 
 if TYPE_CHECKING:
@@ -43,7 +43,7 @@ def warn_traps(formula: ast.Formula, text: str | None, source: str | None) -> No
     from ..stl.traps import formula_warnings
 
     for warning in formula_warnings(formula, text=text, source=source):
-        print(f"warning: {warning}", file=sys.stderr)
+        print(f"warning: {printable(str(warning))}", file=sys.stderr)
 
 
 # -- --chi options ----------------------------------------------------------------------------
@@ -198,7 +198,8 @@ def constraint_lines(constraints: dict[str, Any]) -> list[str]:
         verdict = "holds" if c["satisfied"] else "VIOLATED"
         chi = ", ".join(f"{k}={v:.6g}" for k, v in list(c["chi"].items())[:6])
         at = f" at {chi}" if chi else ""
-        lines.append(f"  constraint {name} ({c['expr']}): worst margin {shown} ({verdict}), "
+        expr = printable(c["expr"], lines=False)
+        lines.append(f"  constraint {name} ({expr}): worst margin {shown} ({verdict}), "
                      f"t = {c['time']:g} s{at}")
     return lines
 

@@ -98,5 +98,8 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     else:
         print("\n".join(certify_summary_lines(report)))
         if output is not None:
-            print(f"  report written to {output}", file=sys.stderr)
+            from ..errors import printable
+
+            print(f"  report written to {printable(str(output), lines=False)}",
+                  file=sys.stderr)
     raise exit_with(result.verdict)

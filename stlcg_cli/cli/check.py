@@ -12,7 +12,7 @@ from typing import Annotated, Any
 
 import typer
 
-from ..errors import SpecError
+from ..errors import SpecError, printable
 from ..stl import ast
 from ..stl.analysis import future_horizon, past_horizon, signal_names
 from ..stl.printer import format_formula, format_number
@@ -55,7 +55,7 @@ def check(
         except SpecError as err:
             if debug_enabled():
                 traceback.print_exc()
-            print(f"error: {err}", file=sys.stderr)
+            print(f"error: {printable(str(err))}", file=sys.stderr)
             failed = True
             _report_error(reporter, argument, err)
             continue
@@ -142,7 +142,8 @@ def _report_error(reporter: Reporter, argument: str, err: SpecError) -> None:
 
 def _print_text(doc: dict[str, Any], several: bool) -> None:
     if doc.get("kind") == "mission":
-        print(f"{doc['file']}: mission '{doc['name']}' is valid (model {doc['model']})")
+        print(f"{printable(doc['file'], lines=False)}: mission "
+              f"'{printable(doc['name'], lines=False)}' is valid (model {doc['model']})")
         for name, text in doc["formulas"].items():
             print(f"  {name}: {text}")
         print(f"  spec: {doc['spec']}")

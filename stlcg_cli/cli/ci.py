@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import SpecError
+from ..errors import SpecError, printable
 from ..reports.cases import Case, Suite
 from ..reports.outcomes import error_case
 
@@ -55,7 +55,7 @@ class Reporter:
     def warn(self, warnings: Sequence[SpecError]) -> None:
         """Print located warnings on stderr now; --github turns them into ::warning too."""
         for w in warnings:
-            print(f"warning: {w}", file=sys.stderr)
+            print(f"warning: {printable(str(w))}", file=sys.stderr)
         self.warnings.extend(warnings)
 
     def emit(self) -> None:

@@ -13,7 +13,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from ..errors import SpecError, did_you_mean
+from ..errors import SpecError, did_you_mean, printable
 from ..stl import ast
 from ..stl.analysis import signal_names
 from ..stl.printer import format_formula, format_number
@@ -75,7 +75,8 @@ def eval_(
         resampled = resample_trace(load_trace_csv(trace, uniform=False), resample.value, dt)
         data = resampled.trace
         if not as_json:
-            print(f"note: resampled {resampled.samples_in} samples of {data.source} onto "
+            shown = printable(data.source, lines=False)
+            print(f"note: resampled {resampled.samples_in} samples of {shown} onto "
                   f"{data.n_samples} at dt = {resampled.dt:g} s ({_RULE_NAMES[resample]})",
                   file=sys.stderr)
     dt = _resolve_dt(dt, data.dt, data.source, data.n_samples)

@@ -12,7 +12,7 @@ from typing import Any, TypeVar
 
 import typer
 
-from ..errors import NumericalError, SpecError
+from ..errors import NumericalError, SpecError, printable
 from ..verdicts import PlanStatus, Verdict
 
 OK = 0  #: success; the spec is satisfied
@@ -59,8 +59,9 @@ def debug_enabled() -> bool:
 
 
 def fail(message: str, code: int = BAD_INPUT) -> typer.Exit:
-    """Print an error paragraph to stderr and return the Exit to raise."""
-    print(f"error: {message}", file=sys.stderr)
+    """Print an error paragraph to stderr (user text in it made printable: no control
+    characters, no line that reads as a CI workflow command) and return the Exit to raise."""
+    print(f"error: {printable(message)}", file=sys.stderr)
     return typer.Exit(code)
 
 

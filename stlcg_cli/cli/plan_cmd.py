@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from ..errors import printable
 from ._common import constraint_lines
 from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
 
@@ -161,10 +162,10 @@ def plan(
                   f"{r.claimed_rho:.6g}, re-simulated {min(r.resimulated_rho):.6g}")
         if result.search is not None:
             print(f"  {result.search.summary()}")
-        print(f"  plan written to {target}")
+        print(f"  plan written to {printable(str(target), lines=False)}")
     notes = result.notes if result.mip is None else result.notes[1:]
     for note in notes:
-        print(f"note: {note}", file=sys.stderr)
+        print(f"note: {printable(note)}", file=sys.stderr)
     raise exit_with(result.status)
 
 

@@ -26,4 +26,6 @@ def plot(
     from ..plots.figures import plot as draw
 
     kind = draw(target, output)
-    print(f"wrote {output} ({kind})")
+    from ..errors import printable
+
+    print(f"wrote {printable(str(output), lines=False)} ({kind})")

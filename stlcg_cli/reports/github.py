@@ -1,19 +1,23 @@
 """GitHub Actions workflow commands (``::error file=...,line=...,col=...::message``) from cases.
 
 Escaping follows the runner's rules: in the message ``%``, CR and LF become ``%25``, ``%0D``
-and ``%0A``; property values additionally escape ``:`` and ``,`` (``%3A``, ``%2C``).
+and ``%0A``; property values additionally escape ``:`` and ``,`` (``%3A``, ``%2C``). Other
+control characters and line separators, which the runner has no escape for, are written as
+backslash escapes (``\\x0b``, ``\\u2028``): a command is always exactly one line.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
+from ..errors import printable
 from .cases import ERROR, FAILED, Case
 
 
 def escape_data(text: str) -> str:
     """A workflow command's message, escaped."""
-    return text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    escaped = text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    return printable(escaped, lines=False, leading=False)
 
 
 def escape_property(text: str) -> str:

@@ -262,3 +262,61 @@ def test_a_junit_target_that_cannot_be_written_is_refused_first(plans, tmp_path)
     result = invoke("check", str(mission), "--junit", str(mission))
     assert result.exit_code == 2 and "also an input" in result.stderr
     assert mission.read_text() == before
+
+
+# ------------------------------------------------------------------ forged workflow commands
+
+FORGED = ["\n::error file=x.yaml,line=1::FORGED", "\r::notice::FORGED",
+          "\r\n  ::warning title=FORGED::x", "\u2028::error::FORGED"]
+
+
+def _recorded_commands(monkeypatch) -> list[str]:
+    """Record the workflow commands stlplan means to print."""
+    import stlcg_cli.reports.github as github
+
+    made: list[str] = []
+    real = github.workflow_command
+
+    def record(*args, **kwargs):
+        made.append(real(*args, **kwargs))
+        return made[-1]
+
+    monkeypatch.setattr(github, "workflow_command", record)
+    return made
+
+
+def _assert_no_forged_line(result, made):
+    for stream in (result.stdout, result.stderr):
+        for line in stream.splitlines():
+            if line.lstrip().startswith("::"):
+                assert line in made, f"forged: {line!r}\n{stream}"
+
+
+@pytest.mark.parametrize("payload", FORGED)
+def test_user_text_cannot_forge_a_workflow_command_in_check(tmp_path, monkeypatch, payload):
+    made = _recorded_commands(monkeypatch)
+    folder = tmp_path / f"dir{payload}"
+    folder.mkdir()
+    named = folder / "m.yaml"
+    named.write_text(MISSION.replace("name: go-right", f"name: {json.dumps('go' + payload)}"))
+    bad = folder / "bad.yaml"  # an unknown key holding the payload, and a line that is one
+    bad.write_text(MISSION + f"{json.dumps('k' + payload)}: 1\n" + "x: |\n  ::error::FORGED\n")
+    spec = folder / "s.stl"
+    spec.write_text("x > 0 and\n::error file=s.stl::FORGED\n")
+    for extra in ([], ["--json"]):
+        result = invoke("check", str(named), str(bad), "@" + str(spec), "--github", *extra)
+        assert result.exit_code == 2
+        _assert_no_forged_line(result, made)
+    assert made  # the real commands were printed, and only those
+
+
+def test_user_text_cannot_forge_a_workflow_command_in_verify(plans, monkeypatch):
+    made = _recorded_commands(monkeypatch)
+    doc = json.loads(plans["bad"].read_text())
+    doc["mission"]["source"] = "go" + FORGED[0]
+    forged = plans["folder"] / "forged.json"
+    forged.write_text(json.dumps(doc))
+    result = invoke("verify", str(forged), "--samples", "5", "--github")
+    assert result.exit_code == 1
+    _assert_no_forged_line(result, made)
+    assert any("%0A%3A%3Aerror" in line for line in made)  # the path, escaped, in file=

@@ -30,6 +30,13 @@ def test_escaping_round_trips_and_leaves_no_raw_separators(text):
     assert unescape(data.replace(":", "%3A").replace(",", "%2C")) == text
 
 
+@pytest.mark.parametrize("brk", ["\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\u2029", "\x00"])
+def test_a_command_is_one_line_whatever_the_text(brk):
+    line = workflow_command("error", f"a{brk}::error::FORGED", file=f"m{brk}.yaml",
+                            title=f"t{brk}")
+    assert line.splitlines() == [line]
+
+
 def test_the_escapes_are_the_runners():
     assert escape_data("50%\r\n") == "50%25%0D%0A"
     assert escape_property("a:b,c%") == "a%3Ab%2Cc%25"
