@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import sys
 import traceback
@@ -70,6 +71,7 @@ def handle_errors(fn: F) -> F:
 
     @wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        safe_streams()
         try:
             return fn(*args, **kwargs)
         except (typer.Exit, typer.Abort):
@@ -79,8 +81,17 @@ def handle_errors(fn: F) -> F:
         except Terminated:
             raise fail("terminated", TERMINATED) from None
         except BrokenPipeError:
-            _silence_stdout()
+            silence_stdout()
             raise typer.Exit(BROKEN_PIPE) from None
+        except OSError as err:
+            if err.errno not in _OUTPUT_ERRNOS:
+                raise _unexpected(err) from None
+            # the output could not be written: a full disk (or /dev/full), a quota, a
+            # read-only or failing file system; not a bug, so no traceback hint
+            silence_stdout()
+            where = f" {printable(str(err.filename), lines=False)}" if err.filename else ""
+            raise fail(f"cannot write the output{where}: {err.strerror or err}",
+                       FAILURE) from None
         except SpecError as err:
             if debug_enabled():
                 traceback.print_exc()
@@ -90,16 +101,83 @@ def handle_errors(fn: F) -> F:
                 traceback.print_exc()
             raise fail(str(err), FAILURE) from None
         except Exception as err:  # a bug or a numerical failure: say so, exit 3
-            if debug_enabled():
-                traceback.print_exc()
-            raise fail(
-                f"{type(err).__name__}: {err} (set STLPLAN_DEBUG=1 for a traceback)", FAILURE
-            ) from None
+            raise _unexpected(err) from None
 
     return wrapper  # type: ignore[return-value]
 
 
-def _silence_stdout() -> None:
+#: errno values that mean "the output cannot be written" rather than a bug.
+_OUTPUT_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EIO}
+
+
+def _unexpected(err: BaseException) -> typer.Exit:
+    """Exit 3 for an exception no rule expected (a bug, or a numerical failure)."""
+    if debug_enabled():
+        traceback.print_exception(err)
+    return fail(f"{type(err).__name__}: {err} (set STLPLAN_DEBUG=1 for a traceback)", FAILURE)
+
+
+def safe_streams() -> None:
+    """Make stdout and stderr print any text: a character their encoding cannot hold (a
+    non-ASCII mission name under ``PYTHONIOENCODING=ascii``, a lone surrogate) is written as
+    a backslash escape instead of raising UnicodeEncodeError."""
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            with contextlib.suppress(ValueError, OSError, TypeError, AttributeError):
+                reconfigure(errors="backslashreplace")
+
+
+def standard_streams() -> None:
+    """Give the process all three standard streams before anything else opens a file.
+
+    A stream closed by the caller (``2>&-``) leaves its descriptor free: the next file
+    opened (a plan file's temporary) would get it, and whatever writes to that descriptor
+    (an XLA log line) would land in the file; Python also sets ``sys.stderr`` to None, and
+    ``print(file=None)`` then writes error messages to stdout, into ``--json`` output. Each
+    closed descriptor is pointed at the null device instead, and ``sys.stdout`` /
+    ``sys.stderr`` are rebuilt on it where Python gave up on them.
+    """
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            with contextlib.suppress(OSError):
+                null = os.open(os.devnull, os.O_RDWR)
+                if null != fd:
+                    os.dup2(null, fd)
+                    os.close(null)
+    for name, fd in (("stdout", 1), ("stderr", 2)):
+        if getattr(sys, name) is None:
+            with contextlib.suppress(OSError):
+                # the process's stream from now on: never closed, so no context manager
+                stream = open(fd, "w", closefd=False, errors="backslashreplace")  # noqa: SIM115
+                setattr(sys, name, stream)
+    safe_streams()
+
+
+def flush_stdout() -> int | None:
+    """Flush stdout now, while a failure can still be reported: None if it worked, else the
+    exit code (BROKEN_PIPE when the reader went away, FAILURE when the output cannot be
+    written, e.g. to a full disk or ``/dev/full``, said on stderr). Afterwards stdout points
+    at the null device, so the interpreter's own final flush cannot fail again."""
+    try:
+        if sys.stdout is not None:
+            sys.stdout.flush()
+        return None
+    except BrokenPipeError:
+        silence_stdout()
+        return BROKEN_PIPE
+    except OSError as err:
+        silence_stdout()
+        with contextlib.suppress(OSError, ValueError):
+            print(f"error: cannot write to standard output: {err.strerror or err}",
+                  file=sys.stderr)
+            sys.stderr.flush()
+        return FAILURE
+
+
+def silence_stdout() -> None:
     """After a broken pipe, point stdout at /dev/null so the interpreter's final flush does
     not fail again (the Python documentation's recipe)."""
     with contextlib.suppress(OSError, ValueError):
