@@ -87,9 +87,21 @@ def check_smoothing(value: float, option: str = "--smoothing") -> float:
     if not 0 < value <= SMOOTHING_MAX:  # NaN fails too
         raise SpecError(
             f"{option} must be a number in (0, {SMOOTHING_MAX:g}] (the smooth semantics' k), "
-            f"got {value:g}"
+            f"got {shown_number(value)}"
         )
     return value
+
+
+def shown_number(value: float) -> str:
+    """A number for a message, short where that loses nothing (1e+06, 0.5) and in full where
+    it would (1000001 rather than 1e+06, which would read as within a limit of 1e6)."""
+    short = f"{value:g}"
+    try:
+        if float(short) == value:
+            return short
+    except ValueError:  # nan, inf
+        return short
+    return f"{value:.17g}" if not float(value).is_integer() else str(int(value))
 
 
 def check_batch(count: int, samples_per_trace: int, columns: int, what: str) -> None:

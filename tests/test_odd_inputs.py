@@ -118,3 +118,60 @@ def test_a_subnormal_dt_is_a_located_error_not_an_overflow():
     with pytest.raises(SpecError) as info:
         interval_steps(formula.interval, 1e-320, text="F[0, 2] x > 1")
     assert "too many steps" in info.value.message and info.value.line == 1
+
+
+@pytest.mark.parametrize("part, value, fragment", [
+    ("settings", [], "settings must be a mapping"),
+    ("settings", {"smoothing": "abc"}, "settings.smoothing must be a number"),
+    ("settings", {"smoothing": 1e9}, "settings.smoothing must be a number in (0, 1e+06]"),
+    ("settings", {"smoothing": True}, "settings.smoothing must be a number"),
+    ("worst_case", [], "worst_case must be a mapping"),
+    ("worst_case", {"chi": {}}, "worst_case.chi lacks"),
+    ("worst_case", {"chi": "x"}, "worst_case must be a mapping"),
+])
+def test_a_plan_file_s_optional_parts_are_checked_and_name_the_file(tmp_path, plan_doc, part,
+                                                                    value, fragment):
+    doc = copy.deepcopy(plan_doc)
+    doc[part] = value
+    with pytest.raises(SpecError) as info:
+        _load(tmp_path, doc)
+    assert fragment in info.value.message
+    assert info.value.message.startswith(str(tmp_path / "plan.json") + ": ")
+
+
+def test_a_plan_file_s_worst_case_is_read_when_present(tmp_path, plan_doc):
+    from stlcg_cli.mission.spaces import exogenous_space
+
+    assert _load(tmp_path, plan_doc).worst_chi is None  # optional: written by hand
+    loaded = _load(tmp_path, plan_doc)
+    names = exogenous_space(loaded.mission).names
+    doc = copy.deepcopy(plan_doc)
+    doc["worst_case"] = {"chi": {n: 0.01 * i for i, n in enumerate(names)}}
+    np.testing.assert_array_equal(_load(tmp_path, doc).worst_chi,
+                                  0.01 * np.arange(len(names)))
+    doc["worst_case"]["chi"][names[0]] = "x"
+    with pytest.raises(SpecError, match=r"worst_case.chi\['.*'\] must be a number"):
+        _load(tmp_path, doc)
+    doc = copy.deepcopy(plan_doc)
+    doc["mission"]["source"] = ["not", "a", "path"]
+    with pytest.raises(SpecError, match=r"mission\.source must be"):
+        _load(tmp_path, doc)
+
+
+def test_a_plan_setting_error_is_exit_2_naming_the_plan_file(tmp_path, plan_doc):
+    from tests.helpers import invoke
+
+    doc = copy.deepcopy(plan_doc)
+    doc["settings"] = {"smoothing": "abc"}
+    (tmp_path / "p.json").write_text(json.dumps(doc))
+    for command in (["verify", "--samples", "2"], ["certify"], ["falsify"]):
+        result = invoke(command[0], str(tmp_path / "p.json"), *command[1:])
+        assert result.exit_code == 2, result.stderr
+        assert f"error: {tmp_path / 'p.json'}: settings.smoothing" in result.stderr
+
+
+def test_a_smoothing_just_above_the_limit_is_shown_in_full():
+    from stlcg_cli.limits import check_smoothing
+
+    with pytest.raises(SpecError, match=r"got 1000001$"):
+        check_smoothing(1000001.0)

@@ -135,12 +135,16 @@ def write_plan(result: PlanResult, path: str | Path) -> None:
 
 @dataclass(frozen=True)
 class LoadedPlan:
-    """A plan file read back: its mission, theta and the whole document."""
+    """A plan file read back: its mission, theta and the whole document (its optional parts
+    checked: ``settings``, ``worst_case`` and ``mission.source``). ``worst_chi`` is the
+    worst case the planner recorded, in the exogenous space's order (None if the file has
+    none)."""
 
     mission: Mission
     theta: dict[str, np.ndarray]
     document: dict[str, Any]
     source: str
+    worst_chi: np.ndarray | None = None
 
 
 def _theta_array(raw: object, shape: tuple[int, ...], where: str) -> np.ndarray:
@@ -200,6 +204,11 @@ def load_plan(path: str | Path) -> LoadedPlan:
     if not isinstance(embedded, str) or mission_digest(embedded) != digest:
         raise SpecError(f"{source}: the embedded mission does not match its sha256; the plan "
                         "file was edited or corrupted")
+    written_from = doc["mission"].get("source")
+    if written_from is not None and not isinstance(written_from, str):
+        raise SpecError(f"{source}: mission.source must be the mission file's path (a string)"
+                        f" or null, got {json.dumps(written_from)[:40]}")
+    _check_settings(doc.get("settings"), source)
     mission = parse_mission(embedded, f"{source} (embedded mission)")
     space = design_space(mission)
     theta: dict[str, np.ndarray] = {}
@@ -209,4 +218,51 @@ def load_plan(path: str | Path) -> LoadedPlan:
         value = _theta_array(theta_doc[key], expected.shape, f"{source}: theta['{key}']")
         _check_in_box(value, space.lower[key], space.upper[key], f"{source}: theta['{key}']")
         theta[key] = value
-    return LoadedPlan(mission, theta, doc, source)
+    worst = _worst_chi(doc.get("worst_case"), exogenous_space(mission).names, source)
+    return LoadedPlan(mission, theta, doc, source, worst)
+
+
+def _check_settings(settings: object, source: str) -> None:
+    """The plan's settings block, as far as the commands read it: a mapping whose smoothing
+    (the k the plan was optimised with) is a number in (0, SMOOTHING_MAX]."""
+    from ..limits import SMOOTHING_MAX
+
+    if settings is None:
+        return
+    if not isinstance(settings, dict):
+        raise SpecError(f"{source}: settings must be a mapping of the planner's settings, got "
+                        f"{json.dumps(settings)[:40]}")
+    k = settings.get("smoothing")
+    if k is None:
+        return
+    if (isinstance(k, bool) or not isinstance(k, (int, float))
+            or not 0 < float(k) <= SMOOTHING_MAX):
+        raise SpecError(f"{source}: settings.smoothing must be a number in "
+                        f"(0, {SMOOTHING_MAX:g}] (the smooth semantics' k), got "
+                        f"{json.dumps(k)[:40]}")
+
+
+def _worst_chi(worst: object, names: tuple[str, ...], source: str) -> np.ndarray | None:
+    """The recorded worst case's chi, checked: every exogenous name, a finite number each."""
+    if worst is None:
+        return None
+    chi = worst.get("chi") if isinstance(worst, dict) else None
+    if not isinstance(chi, dict):
+        raise SpecError(f"{source}: worst_case must be a mapping with a chi mapping (as "
+                        "`stlplan plan` writes it)")
+    missing = [n for n in names if n not in chi]
+    if missing:
+        raise SpecError(f"{source}: worst_case.chi lacks {', '.join(missing[:5])}")
+    out = np.empty(len(names))
+    for i, name in enumerate(names):
+        value = chi[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SpecError(f"{source}: worst_case.chi['{name}'] must be a number, got "
+                            f"{json.dumps(value)[:40]}")
+        try:
+            out[i] = float(value)
+        except OverflowError:
+            raise SpecError(f"{source}: worst_case.chi['{name}'] is too large") from None
+        if not np.isfinite(out[i]):
+            raise SpecError(f"{source}: worst_case.chi['{name}'] is not a finite number")
+    return out

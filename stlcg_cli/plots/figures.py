@@ -47,12 +47,12 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
     loaded = load_plan(plan_path)
     mission = loaded.mission
     space = exogenous_space(mission)
-    worst = np.array([loaded.document["worst_case"]["chi"][n] for n in space.names])
     theta = {k: jnp.asarray(v) for k, v in loaded.theta.items()}
     rollout = jax.jit(rollout_fn(mission))
     names = table_names(mission)
-    runs = {"nominal": rollout(theta, jnp.asarray(space.nominal)),
-            "worst case": rollout(theta, jnp.asarray(worst))}
+    runs = {"nominal": rollout(theta, jnp.asarray(space.nominal))}
+    if loaded.worst_chi is not None:  # a plan file written by hand may have none
+        runs["worst case"] = rollout(theta, jnp.asarray(loaded.worst_chi))
     formulas = dict(mission.formulas) or {"spec": mission.spec}
     traces = {label: {n: np.asarray(jax.jit(formula_fn(mission, f, at="all"))(r.table))
                       for n, f in formulas.items()} for label, r in runs.items()}
