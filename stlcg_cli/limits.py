@@ -17,6 +17,7 @@ FILE_BYTES = {
     "plan file": 64 * 2**20,
     "chi file": 64 * 2**20,
     "trace file": 1 * 2**30,
+    "results file": 1 * 2**30,
 }
 #: Characters of a number written in a mission or spec (a 5001-digit integer is refused).
 NUMBER_CHARS = 64
@@ -62,6 +63,10 @@ FORMULA_NODES = 2_000_000
 #: computed on k x with +-1e30 standing for +-inf; past k = 1e6 a robustness of -1e24 already
 #: reads as -inf, and at k = 1e31 a violated spec can print 'inf (satisfied)'.
 SMOOTHING_MAX = 1e6
+#: Missions and methods per mission in one `stlplan plot` of a bench folder (each mission is
+#: a row of panels; 20,000 of them took minutes and a figure no viewer opens).
+PLOT_MISSIONS = 40
+PLOT_METHODS = 16
 #: Characters of a message's quoted user text (a 1 MB token is shown clipped).
 QUOTE_CHARS = 80
 

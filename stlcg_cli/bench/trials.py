@@ -6,19 +6,22 @@ import csv
 import hashlib
 import io
 import json
+import math
 import statistics
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import SpecError
+from .results import RowKey
 
 if TYPE_CHECKING:
     from ..mission.model import Mission
     from ..mission.spaces import Theta
     from ..planning.planner import PlanResult
+    from .results import BenchFolder
 
 #: Method labels of the paper's comparison: planner method plus overrides.
 METHODS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -30,7 +33,7 @@ METHODS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 
 COLUMNS = [
-    "mission", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
+    "mission", "mission_id", "method", "seed", "success", "judge_rho", "internal_rho", "smooth_rho",
     "examples", "rounds", "effort", "compile_s", "optimise_s", "wall_s", "status",
     "mip_status", "mip_gap", "mip_claimed_rho", "mip_rho", "mip_binary", "mip_time_limit",
     "certified", "certify_lower", "certify_upper", "certify_s", "judge_margin",
@@ -47,9 +50,11 @@ class Trial:
     seed: int
     options: tuple[tuple[str, Any], ...] = ()  # planner overrides, e.g. mip_time_limit
     certify: float | None = None  # certify the plan with this time limit (s); None: do not
+    mission_id: str | None = None  # set by run_bench: results.mission_id of the mission file
 
-    def key(self, mission_name: str) -> tuple[str, str, int]:
-        return (mission_name, self.method, self.seed)
+    def key(self) -> RowKey:
+        """The key of this trial's row (``mission_id`` must be set)."""
+        return (self.mission_id or "", self.method, self.seed)
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -132,11 +137,16 @@ def run_trial(trial: Trial, plans_dir: str | None = None) -> dict[str, Any]:
     # the mission keeps the default adversary settings)
     judge = falsifier_for(problem_for(mission, settings), FalsifySettings(), design)
     verdict = judge(design, np.random.default_rng(JUDGE_SEED_OFFSET + trial.seed))
+    label = trial.mission_id
     if plans_dir is not None:
-        write_plan(result, Path(plans_dir) / f"{mission.name}-{trial.method}-{trial.seed}.json")
+        from .results import mission_id, plan_file_name
+
+        label = label or mission_id(mission.name, trial.mission, Path(plans_dir).parent)
+        write_plan(result, Path(plans_dir) / plan_file_name(label, trial.method, trial.seed))
     certified = _certify_columns(mission, design, trial)
     return {
         "mission": mission.name,
+        "mission_id": label,
         "method": trial.method,
         "seed": trial.seed,
         **trial_identity(trial),
@@ -214,28 +224,11 @@ def _mip_columns(result: PlanResult) -> dict[str, Any]:
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
-    """Rows already in a results file; a torn line (a crash mid-write) is dropped."""
-    return _read_rows(path)[0]
+    """Rows already in a results file, each checked (SpecError naming the line of one that
+    is not a bench row); a torn line (a crash mid-write) and a repeated row are dropped."""
+    from .results import read_results
 
-
-def _read_rows(path: Path) -> tuple[list[dict[str, Any]], bool]:
-    """The rows, and whether any line was torn or not a row."""
-    if not path.exists():
-        return [], False
-    rows, torn = [], False
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            torn = True
-            continue
-        if isinstance(row, dict) and {"mission", "method", "seed"} <= set(row):
-            rows.append(row)
-        else:
-            torn = True
-    return rows, torn
+    return read_results(path)[0]
 
 
 def _identity_difference(row: dict[str, Any], identity: dict[str, Any]) -> str | None:
@@ -258,19 +251,48 @@ def _identity_difference(row: dict[str, Any], identity: dict[str, Any]) -> str |
     return None
 
 
+def mission_labels(rows: Iterable[dict[str, Any]]) -> dict[str, str]:
+    """How each mission (by :func:`results.row_key`'s first part) is shown: its name, or
+    ``name (id)`` where two mission files share one name."""
+    from .results import mission_key
+
+    names: dict[str, str] = {}
+    for r in rows:
+        names.setdefault(mission_key(r), r["mission"])
+    count: dict[str, int] = {}
+    for name in names.values():
+        count[name] = count.get(name, 0) + 1
+    return {key: name if count[name] == 1 else f"{name} ({r_id})"
+            for key, name in names.items()
+            for r_id in [key.removeprefix("name:")]}
+
+
+def group_rows(rows: Iterable[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    """Rows by (mission key, method), in order of first appearance."""
+    from .results import mission_key
+
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((mission_key(r), r["method"]), []).append(r)
+    return groups
+
+
 def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
     """Per mission and method: successes out of trials, mean/median time, median robustness."""
+    from ..errors import printable
+
     rows = list(rows)
+    labels = mission_labels(rows)
     lines = [
         "| mission | method | success | mean wall (s) | median wall (s) | median compile (s) "
         "| median judge rho | median examples |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for key in dict.fromkeys((r["mission"], r["method"]) for r in rows):
-        group = [r for r in rows if (r["mission"], r["method"]) == key]
+    for (key, method), group in group_rows(rows).items():
 
         def med(field: str, g: list[dict[str, Any]] = group) -> float:
-            return statistics.median(float(r[field]) for r in g)
+            values = [float(r[field]) for r in g if r.get(field) is not None]
+            return statistics.median(values) if values else math.nan
 
         mean_wall = statistics.mean(float(r["wall_s"]) for r in group)
         success = f"{sum(bool(r['success']) for r in group)}/{len(group)}"
@@ -280,8 +302,10 @@ def summary_markdown(rows: Iterable[dict[str, Any]]) -> str:
             success += f" ({feasible} satisfy their examples)"
         if any(r.get("certified") for r in group):
             success += f", {sum(r.get('certified') == 'certified' for r in group)} certified"
+        cells = [printable(text, lines=False).replace("|", "\\|")
+                 for text in (labels[key], method)]
         lines.append(
-            f"| {key[0]} | {key[1]} | {success} "
+            f"| {cells[0]} | {cells[1]} | {success} "
             f"| {mean_wall:.1f} | {med('wall_s'):.1f} | {med('compile_s'):.1f} "
             f"| {med('judge_rho'):.3f} | {med('examples'):.0f} |"
         )
@@ -316,28 +340,58 @@ def run_bench(
     by the workers, so with a remote cluster ``out_dir`` should be on a shared file system.
     A resume checks every stored row against the trial it stands for (mission sha256 and
     every setting, :func:`trial_identity`) and refuses (SpecError) on any difference unless
-    ``restart``, which discards the old rows. Repeated trials are run once. Only this
-    process appends to the results file, one whole line at a time, after dropping a torn
-    last line. Returns all rows.
+    ``restart``, which discards the old rows. Repeated trials are run once. The folder is
+    locked for the run (a second bench on it is refused); every row already in it is checked
+    before any trial runs; a row is keyed by (mission id, method, seed), the id naming the
+    mission file (``results.mission_id``: two missions with one name stay apart), and is
+    never added twice. Only this process appends to the results file, one whole line at a
+    time, after dropping a torn last line. Returns all rows.
     """
-    from ..io import write_atomic
     from ..mission.loader import load_mission
+    from .results import BenchFolder, mission_id
 
-    if out_dir.exists() and not out_dir.is_dir():
-        raise SpecError(f"--output {out_dir} is a file; bench writes a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    plans = out_dir / "plans"
-    plans.mkdir(exist_ok=True)
-    results = out_dir / "results.jsonl"
-    trials = list(dict.fromkeys(trials))
-    names = {t.mission: load_mission(t.mission).name for t in trials}
+    with BenchFolder(out_dir) as folder:
+        names = {t.mission: load_mission(t.mission).name for t in trials}
+        ids = {path: mission_id(name, path, out_dir) for path, name in names.items()}
+        trials = list(dict.fromkeys(replace(t, mission_id=ids[t.mission]) for t in trials))
+        return _run_in(folder, trials, names, workers=workers, scheduler=scheduler,
+                       connect_timeout=connect_timeout, on_row=on_row, restart=restart)
+
+
+def _run_in(
+    folder: BenchFolder,
+    trials: list[Trial],
+    names: dict[str, str],
+    *,
+    workers: int,
+    scheduler: str | None,
+    connect_timeout: float,
+    on_row: Callable[[dict[str, Any], int, int], None] | None,
+    restart: bool,
+) -> list[dict[str, Any]]:
+    """``run_bench`` inside its locked folder."""
+    from ..io import write_atomic
+    from .results import read_results, row_key
+
+    results, plans, out_dir = folder.results, folder.plans, folder.path
     identities = {t: trial_identity(t) for t in trials}
-    rows, torn = _read_rows(results)
+    rows, torn = read_results(results)  # every row checked before any trial runs
     if restart and rows:
         rows, torn = [], True
-    wanted = {t.key(names[t.mission]): t for t in trials}
+    # rows written before mission ids: keyed by a name that only one mission here has
+    from collections import Counter
+
+    count = Counter(names.values())
+    legacy = {"name:" + names[t.mission]: t.mission_id or "" for t in trials
+              if count[names[t.mission]] == 1}
+
+    def key_of(row: dict[str, Any]) -> RowKey:
+        key = row_key(row)
+        return (legacy.get(key[0], key[0]), key[1], key[2])
+
+    wanted = {t.key(): t for t in trials}
     for row in rows:
-        trial = wanted.get((row["mission"], row["method"], int(row["seed"])))
+        trial = wanted.get(key_of(row))
         if trial is None:
             continue
         why = _identity_difference(row, identities[trial])
@@ -349,14 +403,16 @@ def run_bench(
             )
     if torn:  # rewrite without the torn line, so the next append starts on a fresh line
         write_atomic(results, "".join(json.dumps(r) + "\n" for r in rows))
-    done = {(r["mission"], r["method"], int(r["seed"])) for r in rows}
-    todo = [t for t in trials if t.key(names[t.mission]) not in done]
+    done = {key_of(r) for r in rows}
+    todo = [t for t in trials if t.key() not in done]
     total = len(todo)
 
-    def record(row: dict[str, Any], index: int) -> None:
-        with results.open("a", encoding="utf-8") as handle:
-            handle.write(json.dumps(row) + "\n")
-            handle.flush()
+    def record(row: dict[str, Any], trial: Trial, index: int) -> None:
+        row = {**row, "mission_id": trial.mission_id}
+        if trial.key() in done:  # idempotent: a row that is there is never added again
+            return
+        folder.append(row)
+        done.add(trial.key())
         rows.append(row)
         if on_row is not None:
             on_row(row, index, total)
@@ -373,11 +429,12 @@ def run_bench(
             raise SpecError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
         with client:
             tasks = client.map(run_trial, todo, plans_dir=str(plans), pure=False)
+            of_task = {task.key: trial for task, trial in zip(tasks, todo)}
             for i, task in enumerate(as_completed(tasks), 1):  # type: ignore[no-untyped-call]
-                record(task.result(), i)
+                record(task.result(), of_task[task.key], i)
     elif workers <= 1:
         for i, trial in enumerate(todo, 1):
-            record(run_trial(trial, str(plans)), i)
+            record(run_trial(trial, str(plans)), trial, i)
     else:
         import concurrent.futures
         import multiprocessing
@@ -385,9 +442,9 @@ def run_bench(
         context = multiprocessing.get_context("spawn")
         with concurrent.futures.ProcessPoolExecutor(max_workers=workers,
                                                     mp_context=context) as pool:
-            futures = [pool.submit(run_trial, t, str(plans)) for t in todo]
+            futures = {pool.submit(run_trial, t, str(plans)): t for t in todo}
             for i, future in enumerate(concurrent.futures.as_completed(futures), 1):
-                record(future.result(), i)
+                record(future.result(), futures[future], i)
     write_atomic(out_dir / "results.csv", rows_csv(rows))
     write_atomic(out_dir / "summary.md", summary_markdown(rows))
     return rows

@@ -43,9 +43,11 @@ def bench(
     """
     from ..bench.trials import Trial, parse_methods, parse_seeds, run_bench
     from ..errors import SpecError
+    from ..io import check_output_folder
     from ..limits import check_count
     from ..mission.loader import load_mission
 
+    check_output_folder(output, "bench results")
     if workers < 1:
         raise SpecError(f"--workers must be at least 1, got {workers}")
     check_count("workers", workers, option="--workers")

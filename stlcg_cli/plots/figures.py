@@ -116,29 +116,41 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
 
 def plot_bench(folder: str | Path, output: str | Path) -> None:
     """Per mission, the paper's two panels: worst-case robustness and planning time per method."""
-    from ..bench.trials import read_rows
+    from ..bench.trials import group_rows, mission_labels, read_rows
+    from ..limits import PLOT_METHODS, PLOT_MISSIONS
 
-    plt = _pyplot()
-    rows = read_rows(Path(folder) / "results.jsonl")
+    rows = read_rows(Path(folder) / "results.jsonl")  # each row checked
     if not rows:
         raise SpecError(f"{folder} holds no benchmark rows (results.jsonl)")
-    missions = list(dict.fromkeys(r["mission"] for r in rows))
-    fig, axes = plt.subplots(len(missions), 2, figsize=(10, 3.8 * len(missions)), squeeze=False)
+    labels = mission_labels(rows)
+    by_mission: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    for (key, method), group in group_rows(rows).items():
+        by_mission.setdefault(key, {})[method] = group
+    if len(by_mission) > PLOT_MISSIONS:
+        raise SpecError(f"{folder} holds {len(by_mission):,} missions; a bench figure shows at "
+                        f"most {PLOT_MISSIONS} (the limit PLOT_MISSIONS): plot a folder of "
+                        "fewer missions")
+    widest = max(len(methods) for methods in by_mission.values())
+    if widest > PLOT_METHODS:
+        raise SpecError(f"{folder} holds {widest:,} methods for one mission; a bench figure "
+                        f"shows at most {PLOT_METHODS} (the limit PLOT_METHODS)")
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(by_mission), 2, figsize=(10, 3.8 * len(by_mission)),
+                             squeeze=False)
     rng = np.random.default_rng(0)
-    for i, mission in enumerate(missions):
-        group = [r for r in rows if r["mission"] == mission]
-        methods = list(dict.fromkeys(r["method"] for r in group))
+    for i, (mission, groups) in enumerate(by_mission.items()):
+        methods = list(groups)
         for j, (field, title) in enumerate((("judge_rho", "worst-case robustness (judge)"),
                                             ("wall_s", "planning time (s)"))):
             ax = axes[i][j]
-            data = [[float(r[field]) for r in group if r["method"] == m] for m in methods]
+            data = [[float(r[field]) for r in groups[m]] for m in methods]
             ax.boxplot(data, showfliers=False)
             ax.set_xticks(range(1, len(methods) + 1), methods)
             for k, values in enumerate(data, 1):
                 ax.plot(k + rng.uniform(-0.12, 0.12, len(values)), values, ".", alpha=0.6)
             if field == "judge_rho":
                 ax.axhline(0.0, color="red", linewidth=0.8)
-            ax.set_title(f"{mission}: {title}")
+            ax.set_title(f"{labels[mission]}: {title}")
     fig.tight_layout()
     _save(fig, Path(output))
     plt.close(fig)

@@ -195,3 +195,16 @@ def test_torn_line_is_dropped_before_appending_and_repeats_merge(tmp_path, monke
     assert len(lines) == 2 and all(json.loads(line)["mission"] == "small-reach" for line in lines)
     assert [r["seed"] for r in rows] == [0, 1]
     assert parse_methods("cg,cg,dr32,cg") == ["cg", "dr32"]
+
+
+def test_a_hostile_mission_name_keeps_its_plan_inside_the_folder(tmp_path):
+    work = tmp_path / "deep" / "work"
+    work.mkdir(parents=True)
+    mission = work / "m.yaml"
+    mission.write_text(SMALL.replace("name: small-reach", "name: ../../a/b"))
+    out = work / "out"
+    rows = run_bench([Trial(str(mission), "nominal", 0)], out)
+    assert rows[0]["mission"] == "../../a/b"
+    plans = list((out / "plans").iterdir())
+    assert len(plans) == 1 and plans[0].name.startswith("a_b-") and plans[0].is_file()
+    assert sorted(p.name for p in tmp_path.rglob("*.json")) == [plans[0].name]
