@@ -19,6 +19,12 @@ FILE_BYTES = {
     "trace file": 1 * 2**30,
     "results file": 1 * 2**30,
 }
+#: Values in one mission file, counting a value reached through an alias (``*a``) once per
+#: use: ten levels of ten aliases would expand to 10^10 ("billion laughs"). A file without
+#: aliases cannot come near it within FILE_BYTES.
+YAML_NODES = 1_000_000
+#: Levels of lists and mappings nested in one mission file (a mission needs about 6).
+YAML_DEPTH = 100
 #: Characters of a number written in a mission or spec (a 5001-digit integer is refused).
 NUMBER_CHARS = 64
 #: Steps of a mission's horizon (horizon / dt).

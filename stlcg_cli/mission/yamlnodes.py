@@ -4,16 +4,24 @@ A mission file is composed (``yaml.compose`` with the safe loader), never loaded
 value keeps the position it came from; this module turns nodes into Python values one at a time
 and reports each problem as a :class:`~stlcg_cli.errors.SpecError` at the node's line and
 column. Values are constructed with ``SafeConstructor``, i.e. ``yaml.safe_load``'s semantics (a
-``!!python/...`` or other unknown tag is an error; anchors, aliases and ``<<`` merges work), with
-three differences, all stricter or more natural: a duplicate key is an error (safe_load keeps
-the last), keys are names as written (``on:`` is the key 'on', not True), and where a number is
-expected a plain scalar in YAML 1.2's float syntax (``353.0e3``, ``1e-3``, which PyYAML's
-YAML 1.1 rules leave a string) is read as that number.
+``!!python/...`` or other unknown tag is an error; anchors, aliases and ``<<`` merges work: a
+key written beside a merge overrides the merged one, as in safe_load), with three
+differences, all stricter or more natural: a duplicate key written twice is an error
+(safe_load keeps the last), keys are names as written (``on:`` is the key 'on', not True), and
+where a number is expected a plain scalar in YAML 1.2's float syntax (``353.0e3``, ``1e-3``,
+which PyYAML's YAML 1.1 rules leave a string) is read as that number.
+
+Before anything reads it, a composed document is measured (:func:`compose`): aliases may not
+expand it past ``limits.YAML_NODES`` values, lists and mappings may not nest past
+``limits.YAML_DEPTH`` levels, and no alias may stand inside the value it names
+(``g: &a [r, *a]``). The C parser (libyaml) composes where PyYAML has it: the same nodes and
+marks, twenty times faster on a large file.
 """
 
 from __future__ import annotations
 
 import bisect
+import contextlib
 import math
 import re
 from collections.abc import Sequence
@@ -24,7 +32,7 @@ from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, did_you_mean
-from ..limits import NUMBER_CHARS
+from ..limits import NUMBER_CHARS, YAML_DEPTH, YAML_NODES
 
 _TAG_PREFIX = "tag:yaml.org,2002:"
 _MAP = _TAG_PREFIX + "map"
@@ -72,13 +80,11 @@ class Document:
     _line_starts: list[int] = field(default_factory=list, repr=False)
     _char_maps: dict[int, list[int]] = field(default_factory=dict, repr=False)
     _constructor: SafeConstructor = field(default_factory=SafeConstructor, repr=False)
+    #: Per mapping node (by id), how many of its leading entries came from ``<<`` merges.
+    _merged: dict[int, int] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        starts = [0]
-        for i, ch in enumerate(self.text):
-            if ch == "\n":
-                starts.append(i + 1)
-        self._line_starts = starts
+        self._line_starts = [0, *(m.end() for m in re.finditer("\n", self.text))]
 
     # ------------------------------------------------------------------ positions and errors
 
@@ -206,7 +212,7 @@ class Document:
         if (
             isinstance(value, str)
             and isinstance(node, ScalarNode)
-            and node.style is None
+            and not node.style  # plain: None from PyYAML, "" from libyaml
             and _YAML12_NUMBER.fullmatch(value)
         ):
             value = float(value)
@@ -248,6 +254,40 @@ class Document:
         if not isinstance(node, MappingNode):
             raise self.error(f"{what} must be a mapping, got {self.describe(node, what)}", node)
         self._check_collection_tag(node, what)
+        merged = self._flatten(node, what)
+        # safe_load's dict: the last entry of a key wins. Entries from '<<' merges come first
+        # (flatten_mapping puts them there, earlier merges overriding later ones), so a key
+        # written in the mapping overrides a merged one; a key written twice is an error.
+        out: dict[str, tuple[str, Node, Node]] = {}
+        written: dict[str, Node] = {}
+        for index, (key_node, value_node) in enumerate(node.value):
+            if not isinstance(key_node, ScalarNode) or key_node.tag not in (
+                _STR, _TAG_PREFIX + "int", _TAG_PREFIX + "float", _TAG_PREFIX + "bool", _NULL,
+            ):
+                raise self.error(f"{what}: keys must be plain names", key_node)
+            key = key_node.value  # the key as written: 'on' and 'y' stay names
+            if index >= merged:
+                if key in written:
+                    first = written[key].start_mark.line + 1
+                    raise self.error(f"{what}: duplicate key '{key}' (first given on line "
+                                     f"{first})", key_node)
+                written[key] = key_node
+            out.pop(key, None)  # the winner takes the place where it is written
+            out[key] = (key, key_node, value_node)
+        return list(out.values())
+
+    def _flatten(self, node: MappingNode, what: str) -> int:
+        """Apply the mapping's ``<<`` merges (once: the node keeps the result) and return how
+        many leading entries came from them."""
+        if id(node) in self._merged:
+            return self._merged[id(node)]
+        for key, value in node.value:  # the merged mappings first, so that their counts
+            if key.tag == _MERGE:     # are known before flatten_mapping flattens them too
+                sources = value.value if isinstance(value, SequenceNode) else [value]
+                for source in sources:
+                    if isinstance(source, MappingNode):
+                        self._flatten(source, what)
+        written = sum(1 for key, _ in node.value if key.tag != _MERGE)
         try:
             self._constructor.flatten_mapping(node)  # '<<' merge keys, as safe_load does
         except ConstructorError as err:
@@ -258,21 +298,8 @@ class Document:
                 f"{what}: {err.problem}", text=self.text, line=line, column=column,
                 source=self.source,
             ) from None
-        out: list[tuple[str, Node, Node]] = []
-        seen: dict[str, Node] = {}
-        for key_node, value_node in node.value:
-            if not isinstance(key_node, ScalarNode) or key_node.tag not in (
-                _STR, _TAG_PREFIX + "int", _TAG_PREFIX + "float", _TAG_PREFIX + "bool", _NULL,
-            ):
-                raise self.error(f"{what}: keys must be plain names", key_node)
-            key = key_node.value  # the key as written: 'on' and 'y' stay names
-            if key in seen:
-                first = seen[key].start_mark.line + 1
-                raise self.error(f"{what}: duplicate key '{key}' (first given on line {first})",
-                                 key_node)
-            seen[key] = key_node
-            out.append((key, key_node, value_node))
-        return out
+        self._merged[id(node)] = len(node.value) - written
+        return self._merged[id(node)]
 
     def describe(self, node: Node, what: str) -> str:
         """'a list', 'a string ('x')', ...: what was found, for 'must be X, got Y' messages."""
@@ -324,10 +351,37 @@ def join(path: str, key: str) -> str:
     return key if path in ("", "the mission") else f"{path}.{key}"
 
 
-def compose(text: str, source: str | None = None) -> Document:
-    """Compose one YAML document; syntax errors become SpecErrors at the problem's mark."""
+#: The C parser where PyYAML was built with libyaml (same nodes and marks), else PyYAML's own.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+#: A syntax error this early in a file is described by PyYAML's own parser, whose messages
+#: say what was found ("expected ',' or '}', but got ':'"); it reaches 64 KiB in about a
+#: second. Later errors keep libyaml's message (at the same place).
+_DESCRIBED_WITHIN = 64 * 1024
+
+
+def _compose(text: str) -> Node | None:
+    """The composed root node, with libyaml where there is one."""
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        return yaml.compose(text, Loader=_LOADER)
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        if _LOADER is yaml.SafeLoader or mark is None or mark.index > _DESCRIBED_WITHIN:
+            raise
+        # raises the same error, described; deeper than PyYAML's composer goes, libyaml's
+        # error stands
+        with contextlib.suppress(RecursionError):
+            yaml.compose(text, Loader=yaml.SafeLoader)
+        raise
+
+
+def compose(text: str, source: str | None = None) -> Document:
+    """Compose one YAML document and measure it (see the module docstring); syntax errors
+    and documents past the limits become SpecErrors at the problem's mark."""
+    try:
+        root = _compose(text)
+    except RecursionError:  # PyYAML's own composer recurses once per level
+        raise SpecError(f"the document nests lists and mappings more than {YAML_DEPTH} levels "
+                        "deep (the limit YAML_DEPTH)", source=source) from None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         problem, context = err.problem or "", err.context or ""
@@ -338,6 +392,9 @@ def compose(text: str, source: str | None = None) -> Document:
         else:
             detail = problem or context or "malformed YAML"
         message = f"invalid YAML: {detail}"
+        if "nesting depth" in detail:  # libyaml's own limit (1,000 levels)
+            message = (f"lists and mappings nest more than {YAML_DEPTH} levels deep here (the "
+                       "limit YAML_DEPTH)")
         if mark is None:
             raise SpecError(message, source=source) from None
         raise SpecError(
@@ -345,4 +402,57 @@ def compose(text: str, source: str | None = None) -> Document:
         ) from None
     except yaml.YAMLError as err:  # e.g. a reader error on a control character
         raise SpecError(f"invalid YAML: {err}", source=source) from None
-    return Document(text, source, root)
+    document = Document(text, source, root)
+    if root is not None:
+        _measure(document, root)
+    return document
+
+
+def _collections(node: Node) -> list[Node]:
+    """The lists and mappings directly inside ``node`` (keys included)."""
+    if isinstance(node, MappingNode):
+        return [n for pair in node.value for n in pair if not isinstance(n, ScalarNode)]
+    return [n for n in node.value if not isinstance(n, ScalarNode)]
+
+
+def _measure(doc: Document, root: Node) -> None:
+    """SpecError if the document, aliases expanded, holds more than YAML_NODES values, nests
+    deeper than YAML_DEPTH, or has an alias inside the value it names. Iterative, and linear
+    in the distinct nodes (an alias is a shared node: it is measured once)."""
+    if isinstance(root, ScalarNode):
+        return
+    size: dict[int, int] = {}
+    height: dict[int, int] = {}
+    open_nodes: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            open_nodes.discard(key)
+            values = node.value
+            count = len(values) * (2 if isinstance(node, MappingNode) else 1)
+            total, tallest = 1 + count, 1 if count else 0
+            for kid in _collections(node):
+                total += size[id(kid)] - 1
+                tallest = max(tallest, height[id(kid)])
+            size[key], height[key] = total, tallest + 1
+            if total > YAML_NODES:
+                raise doc.error(
+                    f"this value expands, aliases included, to {total:,} values, above "
+                    f"the limit of {YAML_NODES:,} (YAML_NODES); an alias (*name) repeats the "
+                    "whole value it names", node)
+            if tallest + 1 > YAML_DEPTH:
+                raise doc.error(f"lists and mappings nest more than {YAML_DEPTH} levels deep "
+                                "here (the limit YAML_DEPTH)", node)
+            continue
+        if key in size:
+            continue
+        open_nodes.add(key)
+        stack.append((node, True))
+        for kid in _collections(node):
+            if id(kid) in open_nodes:
+                raise doc.error("an alias stands inside the value it names (a recursive "
+                                "alias such as 'g: &a [r, *a]'), which has no end", kid)
+            if id(kid) not in size:
+                stack.append((kid, False))
