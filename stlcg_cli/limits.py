@@ -65,6 +65,10 @@ NESTING_DEPTH = 200
 #: Nodes of one formula, counting a named formula once per use (names and numbers included):
 #: a 100,000-operator conjunction of comparisons has about 400,000.
 FORMULA_NODES = 2_000_000
+#: Nodes that quantifiers (``forall``, ``exists``) and the region tests inside them may
+#: produce in one formula, counted before any is built: five nested quantifiers over ten
+#: regions make 100,000 copies of their body.
+EXPANSION_NODES = 200_000
 #: The smooth semantics' k: (0, SMOOTHING_MAX]. Smooth robustness is (1/k) logsumexp(k x),
 #: computed on k x with +-1e30 standing for +-inf; past k = 1e6 a robustness of -1e24 already
 #: reads as -inf, and at k = 1e31 a violated spec can print 'inf (satisfied)'.
@@ -178,6 +182,24 @@ def check_nesting(
             "formula is copied at every use)",
             getattr(node, "span", None),
         )
+
+
+def tree_size(node: object) -> int:
+    """The nodes of a formula or expression counted once per use (as ``check_nesting`` counts
+    them), in time linear in its distinct nodes."""
+    measured: dict[int, int] = {}
+    stack: list[tuple[object, bool]] = [(node, False)]
+    while stack:
+        current, expanded = stack.pop()
+        if id(current) in measured:
+            continue
+        children = _node_children(current)
+        if not expanded:
+            stack.append((current, True))
+            stack.extend((c, False) for c in children if id(c) not in measured)
+            continue
+        measured[id(current)] = 1 + sum(measured[id(c)] for c in children)
+    return measured[id(node)]
 
 
 def _deep_span(node: object, measured: dict[int, tuple[int, int]], limit: int) -> object:

@@ -95,7 +95,11 @@ def desugar(
     groups: Mapping[str, tuple[GroupItem, ...]],
     error: ErrorFn,
 ) -> ast.Formula:
-    """The formula with every region test and quantifier expanded (see the module docstring)."""
+    """The formula with every region test and quantifier expanded (see the module docstring).
+
+    Each outermost quantifier's expansion is counted first, without building it: more than
+    ``limits.EXPANSION_NODES`` nodes in all is a located error before any is made.
+    """
     return _flatten(_Expander(regions, groups, error).formula(node, {}))
 
 
@@ -109,6 +113,9 @@ class _Expander:
         self.regions = regions
         self.groups = groups
         self.error = error
+        self.counted = False  # inside a quantifier whose expansion was counted
+        self.spent = 0  # nodes the counted expansions produce
+        self.sizes: dict[int | str, int] = {}  # tree sizes: leaves by id, regions by name
 
     def formula(self, node: object, env: Mapping[str, GroupItem]) -> ast.Formula:
         if isinstance(node, ast.RegionTest):
@@ -169,6 +176,66 @@ class _Expander:
 
     # ------------------------------------------------------------------ quantifiers
     def quantifier(self, node: ast.Quantifier, env: Mapping[str, GroupItem]) -> ast.Formula:
+        if self.counted:
+            return self.expand(node, env)
+        self.count(node, env, node)
+        self.counted = True
+        try:
+            return self.expand(node, env)
+        finally:
+            self.counted = False
+
+    def expand(self, node: ast.Quantifier, env: Mapping[str, GroupItem]) -> ast.Formula:
+        parts = [self.formula(node.body, bound) for bound in self.bindings(node, env)]
+        if len(parts) == 1:
+            return parts[0]
+        cls = ast.And if node.universal else ast.Or
+        return cls(tuple(parts), node.span)
+
+    def count(self, node: object, env: Mapping[str, GroupItem], top: ast.Quantifier) -> None:
+        """Add the nodes that expanding ``node`` under ``env`` makes to ``spent``, with a
+        located error as soon as they pass EXPANSION_NODES (so the work is bounded too)."""
+        from ..limits import tree_size
+
+        if isinstance(node, ast.Quantifier):
+            bindings = self.bindings(node, env)
+            self.spend(int(len(bindings) > 1), top)
+            for bound in bindings:
+                self.count(node.body, bound, top)
+        elif isinstance(node, ast.RegionTest):
+            item = env.get(node.region, node.region)
+            key = f"region:{node.inside}:{item}" if isinstance(item, str) else ""
+            if key not in self.sizes:  # built once per region: the predicate's size
+                self.sizes[key] = tree_size(self.region_test(node, env))
+            self.spend(self.sizes[key], top)
+        elif isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
+            if id(node) not in self.sizes:
+                self.sizes[id(node)] = tree_size(node)
+            self.spend(self.sizes[id(node)], top)
+        else:
+            self.spend(1, top)
+            for f in dataclasses.fields(node):  # type: ignore[arg-type]
+                value = getattr(node, f.name)
+                for child in value if isinstance(value, tuple) else (value,):
+                    if isinstance(child, (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)):
+                        self.count(child, env, top)
+
+    def spend(self, nodes: int, top: ast.Quantifier) -> None:
+        from ..limits import EXPANSION_NODES
+
+        self.spent += nodes
+        if self.spent > EXPANSION_NODES:
+            raise self.error(
+                f"the quantifiers here expand to more than {EXPANSION_NODES:,} nodes (the "
+                "limit EXPANSION_NODES): each item of a list makes a copy of the body, so "
+                "nested quantifiers multiply; quantify over fewer items or fewer levels",
+                top.span,
+            )
+
+    def bindings(
+        self, node: ast.Quantifier, env: Mapping[str, GroupItem]
+    ) -> list[Mapping[str, GroupItem]]:
+        """The environments in which the quantifier's body is expanded, one per item."""
         for name in node.binders:
             clash = ("a region" if name in self.regions else "a group" if name in self.groups
                      else "a variable of an enclosing quantifier" if name in env else None)
@@ -181,7 +248,7 @@ class _Expander:
         items = self.domain(node.domain, env)
         if not items:
             raise self.error("quantifier over an empty list", node.domain.span or node.span)
-        parts: list[ast.Formula] = []
+        out: list[Mapping[str, GroupItem]] = []
         for item in items:
             bound = dict(env)
             if len(node.binders) == 1:
@@ -195,11 +262,8 @@ class _Expander:
                         node.binder_span,
                     )
                 bound.update(zip(node.binders, item))
-            parts.append(self.formula(node.body, bound))
-        if len(parts) == 1:
-            return parts[0]
-        cls = ast.And if node.universal else ast.Or
-        return cls(tuple(parts), node.span)
+            out.append(bound)
+        return out
 
     def domain(self, node: ast.Domain, env: Mapping[str, GroupItem]) -> tuple[GroupItem, ...]:
         """The items of a list."""
