@@ -29,6 +29,9 @@ YAML_DEPTH = 100
 NUMBER_CHARS = 64
 #: Steps of a mission's horizon (horizon / dt).
 HORIZON_STEPS = 100_000
+#: Samples of a trace resampled onto a uniform grid (``eval --resample``, whose --dt sets
+#: the grid: 1e-9 s over a few seconds asked for 4.5 GiB).
+RESAMPLE_SAMPLES = 10_000_000
 #: Rows of a --chi-file.
 CHI_ROWS = 100_000
 #: Counts a user sets on the command line or in a mission's planner block.

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SpecError
+from .limits import RESAMPLE_SAMPLES, check_batch
 from .traces import Trace
 
 RULES = ("previous", "linear")
@@ -69,6 +70,13 @@ def resample_trace(trace: Trace, rule: str, dt: float | None = None) -> Resample
     step = median_step(t) if dt is None else float(dt)
     if not (step > 0 and math.isfinite(step)):
         raise SpecError(f"the resampling step must be a positive number of seconds, got {step}")
+    count = (float(t[-1]) - float(t[0])) / step + 1  # inf for a subnormal step
+    if not count <= RESAMPLE_SAMPLES:
+        raise SpecError(f"resampling {trace.source} at dt = {step:g} s would give {count:.3g} "
+                        f"samples, above the limit of {RESAMPLE_SAMPLES:,} (RESAMPLE_SAMPLES); "
+                        "give a larger --dt")
+    names = [n for n in trace.signals if n != "t"]
+    check_batch(int(count), 1, len(names) + 1, f"resampling {trace.source}")
     grid = uniform_grid(float(t[0]), float(t[-1]), step)
     names = [n for n in trace.signals if n != "t"]
     table = np.stack([np.asarray(trace.signals[n], dtype=float) for n in names]) if names \

@@ -89,7 +89,7 @@ def test_symlink_to_a_device_is_refused(tmp_path):
     "args, words",
     [
         (["--samples", "1000000000000"], "above the limit"),
-        (["--seed", "-1"], "non-negative"),
+        (["--seed", "-1"], "must be an integer in 0..9223372036854775807"),
     ],
 )
 def test_verify_counts(args, words, tmp_path):
@@ -117,3 +117,55 @@ def test_batch_memory_limit():
     check_batch(1000, 101, 12, "verify")
     with pytest.raises(SpecError, match="GiB"):
         check_batch(COUNTS["samples"], 100_001, 12, "verify")
+
+
+@pytest.mark.parametrize("dt", ["1.0e-320", "5e-324", "1e-300"])
+def test_a_subnormal_or_tiny_dt_is_a_located_limit_not_an_overflow(dt):
+    text = MISSION.replace("dt: 2.0", f"dt: {dt}") if "dt: 2.0" in MISSION else None
+    assert text is not None
+    with pytest.raises(SpecError) as info:
+        parse_mission(text, "m.yaml")
+    assert "above the limit of 100,000" in info.value.message and info.value.line
+
+
+def _never_start(monkeypatch):
+    import stlcg_cli.planning.judge as judge
+    import stlcg_cli.planning.planner as planner
+    import stlcg_cli.planning.verify as verify
+
+    def boom(*args, **kwargs):
+        raise AssertionError("the work started")
+
+    for module, name in ((planner, "plan"), (verify, "verify_plan"), (judge, "falsify_plan")):
+        monkeypatch.setattr(module, name, boom)
+
+
+@pytest.mark.parametrize("command, option, value", [
+    ("plan", "--seed", str(2**63)),
+    ("plan", "--seed", "-1"),
+    ("verify", "--seed", str(2**64)),
+    ("falsify", "--seed", str(2**63)),
+    ("certify", "--seed", str(2**64)),
+    ("plan", "--tolerance", "nan"),
+    ("plan", "--tolerance", "inf"),
+    ("plan", "--tolerance", "-0.5"),
+])
+def test_documented_option_limits_are_enforced(tmp_path, monkeypatch, command, option, value):
+    _never_start(monkeypatch)
+    import json
+
+    from stlcg_cli.mission.spaces import design_space
+    from stlcg_cli.planning.planfile import SCHEMA_VERSION, mission_digest
+
+    mission = tmp_path / "m.yaml"
+    mission.write_text(MISSION)
+    space = design_space(parse_mission(MISSION, "m.yaml"))
+    plan = tmp_path / "p.json"
+    plan.write_text(json.dumps({"schema_version": SCHEMA_VERSION,
+                                "mission": {"text": MISSION, "sha256": mission_digest(MISSION)},
+                                "theta": {k: v.tolist() for k, v in space.init.items()}}))
+    subject = mission if command == "plan" else plan
+    result = run(command, subject, option, value, *(["-o", tmp_path / "o.json"]
+                                                    if command == "plan" else []))
+    assert result.exit_code == 2, result.output
+    assert option in result.output and "must be" in result.output

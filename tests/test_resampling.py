@@ -102,6 +102,10 @@ def test_the_reader_leaves_non_uniform_time_to_the_resampler(tmp_path):
         ({"t": np.zeros(1), "x": np.zeros(1)}, "previous", None, "single sample"),
         ({"t": np.arange(3.0), "x": np.zeros(3)}, "cubic", None, "unknown resampling rule"),
         ({"t": np.arange(3.0), "x": np.zeros(3)}, "linear", -1.0, "positive"),
+        # a grid too fine to allocate, too fine to count (1e300 steps) and a subnormal step
+        ({"t": np.arange(3.0), "x": np.zeros(3)}, "linear", 1e-9, "RESAMPLE_SAMPLES"),
+        ({"t": np.arange(3.0), "x": np.zeros(3)}, "previous", 1e-300, "RESAMPLE_SAMPLES"),
+        ({"t": np.arange(3.0), "x": np.zeros(3)}, "previous", 5e-324, "RESAMPLE_SAMPLES"),
     ],
 )
 def test_bad_resampling_requests(signals, rule, dt, fragment):

@@ -47,11 +47,10 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     """The body of `certify`, reporting its cases to ``rep``."""
     from ..certify.report import certify_document
     from ..certify.search import certify_plan, check_budget
-    from ..errors import SpecError
+    from ..limits import check_seed
 
     check_budget(max_boxes, tolerance, time_limit)
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_seed(seed)
     if output is not None:
         from ..io import check_output
 

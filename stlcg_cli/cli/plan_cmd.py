@@ -82,11 +82,12 @@ def plan(
     """Plan for MISSION. Exit 0 if the worst case found satisfies the spec, 1 if not."""
     from .._jax import init_jax
     from ..io import check_output, safe_file_name
+    from ..limits import check_seed
     from ..mission.loader import load_mission
 
     mission = load_mission(mission_file)
-    if seed is not None and seed < 0:
-        raise fail(f"--seed must be a non-negative integer, got {seed}")
+    if seed is not None:
+        check_seed(seed)
     target = check_output(output or Path(safe_file_name(mission.name, ".plan.json")),
                           "plan file",
                           inputs=[p for p in (mission_file, gain_from, chi_file) if p])

@@ -181,6 +181,11 @@ class _Reader(FormulaSections, DesignSections, ExtraSections):
                 horizon_node,
             )
         ratio = horizon / dt
+        if not ratio <= HORIZON_STEPS + 1:  # also inf: a subnormal dt such as 1e-320
+            raise self.err(
+                f"time.horizon / time.dt is {ratio:.3g} steps, above the limit of "
+                f"{HORIZON_STEPS:,}", dt_node,
+            )
         steps = round(ratio)
         if abs(ratio - steps) > MULTIPLE_TOLERANCE * max(1.0, abs(ratio)) or steps < 1:
             raise self.err(

@@ -120,6 +120,9 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
         raise SpecError(f"{_setting_label('mip_facets')} must be at least 4, got "
                         f"{settings.mip_facets}")
     check_smoothing(float(settings.smoothing), _setting_label("smoothing"))
+    if not (float(settings.tolerance) >= 0 and math.isfinite(float(settings.tolerance))):
+        raise SpecError(f"{_setting_label('tolerance')} must be a non-negative number, got "
+                        f"{settings.tolerance}")
     if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
         raise SpecError(f"constraint_weight must be a positive number, got "
                         f"{settings.constraint_weight}")
@@ -133,7 +136,8 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
 #: The `stlplan plan` option of each planner setting that has one.
 _OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
             "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
-            "smoothing": "--smoothing", "mip_time_limit": "--time-limit",
+            "smoothing": "--smoothing", "tolerance": "--tolerance",
+            "mip_time_limit": "--time-limit",
             "mip_facets": "--facets", "starts": "--starts"}
 
 

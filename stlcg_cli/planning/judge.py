@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SpecError
-from ..limits import check_count
+from ..limits import check_count, check_seed
 from ..mission.spaces import Theta, theta_arrays
 from ..reports.outcomes import Outcome
 from ..verdicts import Verdict, verdict_of
@@ -50,8 +50,7 @@ def check_falsify_options(budget: int, restarts: int, iterations: int, seed: int
         if value < 1:
             raise SpecError(f"--{name} must be at least 1, got {value}")
         check_count(name, value, option=f"--{name}")
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_seed(seed)
 
 
 def falsify_plan(

@@ -19,7 +19,7 @@ from ..certify.report import certify_document
 from ..certify.results import CertifyResult
 from ..certify.search import certify_plan, check_budget
 from ..errors import SpecError
-from ..limits import check_batch, check_count
+from ..limits import check_batch, check_count, check_seed
 from ..mission.simulate import table_names
 from ..mission.spaces import chi_from_values, theta_arrays
 from ..reports.outcomes import Outcome
@@ -129,8 +129,7 @@ def check_verify_options(samples: int, seed: int) -> None:
     if samples < 0:
         raise SpecError(f"--samples must be >= 0, got {samples}")
     check_count("samples", samples, option="--samples")
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_seed(seed)
 
 
 def verify_plan(

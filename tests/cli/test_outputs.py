@@ -122,7 +122,7 @@ def test_negative_seed_is_bad_input(tmp_path, monkeypatch):
     mission = tmp_path / "m.yaml"
     mission.write_text(SMALL)
     result = run("plan", mission, "--seed", "-1", "-o", tmp_path / "p.json")
-    assert result.exit_code == 2 and "non-negative" in result.stderr
+    assert result.exit_code == 2 and "must be an integer in 0..9223372036854775807" in result.stderr
 
 
 def test_sigterm_cleans_up_and_exits_143(tmp_path):
