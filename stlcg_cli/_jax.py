@@ -89,7 +89,12 @@ def cache_dir() -> Path:
 
 
 def init_jax(*, x64: bool = False) -> None:
-    """Enable the persistent compilation cache (unless STLPLAN_NO_CACHE=1) and set precision."""
+    """Enable the persistent compilation cache (unless STLPLAN_NO_CACHE=1) and set precision.
+
+    An entry of that cache is a hint, never a source of failure: one that cannot be read
+    back (left truncated by a run killed while JAX wrote it) is deleted when it is found, and
+    the program compiles as on a miss and is written again (:func:`_evict_damaged_entries`).
+    """
     import jax
 
     if x64:
@@ -103,3 +108,56 @@ def init_jax(*, x64: bool = False) -> None:
         jax.config.update("jax_compilation_cache_dir", str(directory))
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
         jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+        _evict_damaged_entries()
+
+
+def _evict_damaged_entries() -> None:
+    """Make a damaged persistent-cache entry a miss that repairs itself.
+
+    JAX reads an entry, and on any failure warns "Error reading persistent compilation cache
+    entry" and compiles; but its cache never replaces a file that exists, so a truncated
+    entry failed, and warned, in every later process. JAX has no public hook for this: the
+    reader in ``jax._src.compilation_cache`` is wrapped so that a failed read deletes the
+    entry's files and counts as a miss (JAX then compiles and writes the entry afresh). With
+    a JAX whose internals differ, nothing is wrapped and JAX behaves as it always did.
+    """
+    try:
+        from jax._src import compilation_cache
+    except ImportError:
+        return
+    read = getattr(compilation_cache, "get_executable_and_time", None)
+    if read is None or getattr(read, "evicts_damaged_entries", False):
+        return
+
+    def read_or_evict(cache_key: str, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return read(cache_key, *args, **kwargs)
+        except Exception as err:
+            if type(err).__name__ == "CacheVerificationError":  # JAX's own checking mode
+                raise
+            _evict(cache_key)
+            return None, None
+
+    read_or_evict.evicts_damaged_entries = True  # type: ignore[attr-defined]
+    compilation_cache.get_executable_and_time = read_or_evict
+
+
+def _evict(cache_key: str) -> None:
+    """Delete a persistent-cache entry's files (JAX's LRU cache names them KEY-cache and
+    KEY-atime in the cache folder)."""
+    import contextlib
+
+    directory = _cache_folder()
+    if not directory or not cache_key or "/" in cache_key or cache_key.startswith("."):
+        return
+    for suffix in ("-cache", "-atime"):
+        with contextlib.suppress(OSError):
+            (Path(directory) / f"{cache_key}{suffix}").unlink()
+
+
+def _cache_folder() -> str | None:
+    """The persistent compilation cache's folder in this process, if it has one."""
+    import jax
+
+    folder = getattr(jax.config, "jax_compilation_cache_dir", None)
+    return str(folder) if folder else None

@@ -13,8 +13,13 @@ grammar, the JAX and jaxlib versions, the backend and the JAX flags that change 
 Anything the key cannot name is traced as usual: a mission built in Python (no text), a
 plugin's dynamics model (its code is not this package's), a process without the persistent
 cache (library callers that did not call ``init_jax``, ``STLPLAN_NO_CACHE=1``), or a JAX
-without serialisation (``flatbuffers`` missing). A kept file that cannot be read is traced
-again and replaced; files are written atomically (temporary file, then rename).
+without serialisation (``flatbuffers`` missing).
+
+A kept lowering is a hint, never a source of failure. Each file carries a SHA-256 of its
+contents: a file that fails the check (a flipped byte, a truncated write), cannot be
+deserialised, or whose program then fails to lower or compile is deleted, and the program is
+traced and compiled as if nothing had been kept (and kept again). Files are written
+atomically (temporary file, then rename).
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ if TYPE_CHECKING:
 _FLAGS = ("jax_enable_x64", "jax_numpy_dtype_promotion", "jax_numpy_rank_promotion",
           "jax_default_matmul_precision", "jax_default_prng_impl")
 _SUFFIX = ".jaxexport"
+#: The first bytes of a kept file: this format, then the SHA-256 of the serialised program.
+_MAGIC = b"stlplan-lowering-1\n"
 
 
 @functools.cache
@@ -120,20 +127,50 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
     from jax import export
 
     path = directory / (_key(identity, args, compiler_options) + _SUFFIX)
-    exported = None
-    if path.is_file():
+    exported = _read_kept(path)
+    if exported is not None:
         try:
-            exported = export.deserialize(bytearray(path.read_bytes()))
-        except Exception:  # a damaged or foreign file: trace again and replace it
-            exported = None
-    if exported is None:
-        exported = export.export(jitted)(*args)
-        try:  # a cache: a folder that cannot be written only costs the next process a trace
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_atomic(path, exported.serialize())
-        except OSError:
-            pass
+            return jax.jit(exported.call,
+                           compiler_options=compiler_options).lower(*args).compile()
+        except Exception:  # a program that does not lower or compile: never kept again
+            _drop(path)
+    exported = export.export(jitted)(*args)
+    try:  # a cache: a folder that cannot be written only costs the next process a trace
+        path.parent.mkdir(parents=True, exist_ok=True)
+        payload = exported.serialize()
+        write_atomic(path, _MAGIC + hashlib.sha256(payload).digest() + payload)
+    except (OSError, ValueError):  # ValueError: a SpecError, the path is not a file
+        pass
     return jax.jit(exported.call, compiler_options=compiler_options).lower(*args).compile()
+
+
+def _read_kept(path: Path) -> Any:
+    """The kept program at ``path``, or None (no file, or a file that fails its checksum or
+    cannot be deserialised: then it is deleted)."""
+    from jax import export
+
+    try:
+        data = path.read_bytes()
+    except OSError:  # missing, or unreadable: traced as if missing
+        return None
+    head = len(_MAGIC) + 32
+    payload = data[head:]
+    if data[:len(_MAGIC)] != _MAGIC or hashlib.sha256(payload).digest() != data[len(_MAGIC):head]:
+        _drop(path)
+        return None
+    try:
+        return export.deserialize(bytearray(payload))
+    except Exception:  # checked but foreign (another JAX's format): trace again
+        _drop(path)
+        return None
+
+
+def _drop(path: Path) -> None:
+    """Delete a kept file that must not be used again (another process may have already)."""
+    import contextlib
+
+    with contextlib.suppress(OSError):
+        path.unlink()
 
 
 class KeptOnce:

@@ -83,3 +83,26 @@ def test_programs_compiled_with_the_loop_options_agree_with_the_default() -> Non
     np.testing.assert_allclose(float(looped[0]), float(plain[0]), rtol=1e-12)
     np.testing.assert_allclose(np.asarray(looped[1]), np.asarray(plain[1]), rtol=1e-10,
                                atol=1e-14)
+
+
+def test_a_cache_entry_that_cannot_be_read_is_deleted_and_counts_as_a_miss(tmp_path,
+                                                                           monkeypatch):
+    from jax._src import compilation_cache
+
+    from stlcg_cli import _jax
+
+    def damaged(cache_key, *args, **kwargs):
+        raise OSError("incomplete or truncated stream")
+
+    monkeypatch.setattr(compilation_cache, "get_executable_and_time", damaged)
+    monkeypatch.setattr(_jax, "_cache_folder", lambda: str(tmp_path))
+    for suffix in ("-cache", "-atime"):
+        (tmp_path / f"jit_f-abc{suffix}").write_bytes(b"half")
+    (tmp_path / "jit_g-def-cache").write_bytes(b"whole")
+    _jax._evict_damaged_entries()
+    _jax._evict_damaged_entries()  # wrapped once
+    guarded = compilation_cache.get_executable_and_time
+    assert guarded is not damaged and guarded.__closure__[0].cell_contents is damaged
+    assert guarded("jit_f-abc", None, None, None) == (None, None)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["jit_g-def-cache"]
+    assert guarded("../escape", None, None, None) == (None, None)  # never outside the folder

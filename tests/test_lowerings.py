@@ -132,3 +132,99 @@ def test_kept_once_compiles_with_the_options_it_is_given(kept_dir):
     assert len(list(kept_dir.iterdir())) == (1 if report_options() == ONCE_OPTIONS else 2)
     with pytest.raises(Exception, match="xla_cpu_no_such_option"):
         _lowerings.KeptOnce(f, "opts", {"xla_cpu_no_such_option": True})(jnp.arange(3.0))
+
+
+def _header_and_payload(path):
+    data = path.read_bytes()
+    head = len(_lowerings._MAGIC) + 32
+    return data[:head], data[head:]
+
+
+def _is_checked(path) -> bool:
+    """The file holds a lowering with a correct checksum (the bytes of a new export may
+    differ from an older one's)."""
+    import hashlib
+
+    head, payload = _header_and_payload(path)
+    return head == _lowerings._MAGIC + hashlib.sha256(payload).digest() and len(payload) > 100
+
+
+@pytest.mark.parametrize("where", ["payload", "checksum", "magic", "truncated", "empty"])
+def test_a_kept_file_that_fails_its_checksum_is_dropped_and_kept_again(kept_dir, where):
+    direct = _program()(*ARGS)
+    _lowerings.compile_kept(_program(), ARGS, "id-1")
+    (path,) = kept_dir.iterdir()
+    good = path.read_bytes()
+    head, payload = _header_and_payload(path)
+    data = bytearray(good)
+    if where == "payload":  # one flipped byte: the file still parses as a flatbuffer
+        data[len(head) + len(payload) // 2] ^= 0x01
+    elif where == "checksum":
+        data[len(head) - 1] ^= 0x01
+    elif where == "magic":
+        data[0] ^= 0x01
+    elif where == "truncated":
+        data = data[: len(data) // 2]
+    else:
+        data = bytearray()
+    path.write_bytes(bytes(data))
+    _same(_lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS), direct)
+    assert path.read_bytes() != bytes(data) and _is_checked(path)  # kept again, whole
+    del good
+
+
+def test_a_checked_lowering_that_does_not_compile_is_dropped(kept_dir, monkeypatch):
+    """A file whose checksum holds but whose program fails to lower (here: a program for
+    other shapes put under this key) is a miss, never an error."""
+    _lowerings.compile_kept(_program(), ARGS, "id-1")
+    (path,) = kept_dir.iterdir()
+    other = export.export(_program())({"a": jnp.arange(4.0), "b": ARGS[0]["b"]},
+                                       jnp.ones(4)).serialize()
+    path.write_bytes(_lowerings._MAGIC + __import__("hashlib").sha256(other).digest() + other)
+    _same(_lowerings.compile_kept(_program(), ARGS, "id-1")(*ARGS), _program()(*ARGS))
+    assert _header_and_payload(path)[1] != other and _is_checked(path)  # this program's
+
+
+def test_damaged_cache_entries_of_a_cli_process_heal_in_one_run(tmp_path):
+    """A real process, as the CLI runs: every JAX cache entry truncated (a run killed while
+    JAX wrote it) and one byte flipped in every kept lowering. The next run gives the same
+    answer without a warning and rewrites the entries; the run after it reads them."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.helpers import CERTIFY_MISSION
+
+    mission = tmp_path / "m.yaml"
+    mission.write_text(CERTIFY_MISSION)
+    cache = tmp_path / "cache"
+    env = {**os.environ, "STLPLAN_CACHE_DIR": str(cache)}
+    env.pop("STLPLAN_NO_CACHE", None)
+    command = [sys.executable, "-c", "from stlcg_cli.cli.app import main; main()",
+               "simulate", str(mission), "--json"]
+
+    def run():
+        proc = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+        assert proc.returncode in (0, 1), proc.stderr
+        return proc
+
+    first = run()
+    entries = sorted(cache.glob("*-cache"))
+    kept = sorted((cache / "lowerings").iterdir())
+    assert entries and kept
+    whole = {p: p.read_bytes() for p in [*entries, *kept]}
+    for path in entries:
+        path.write_bytes(whole[path][: len(whole[path]) // 2])
+    for path in kept:
+        data = bytearray(whole[path])
+        data[len(data) // 2] ^= 0xFF
+        path.write_bytes(bytes(data))
+    second = run()
+    assert second.stdout == first.stdout
+    assert "Error reading persistent compilation cache" not in second.stderr, second.stderr
+    assert "deserialize" not in second.stderr
+    for path in entries:  # rewritten whole (an executable's bytes may differ between runs)
+        assert path.exists() and path.stat().st_size >= len(whole[path]) // 2 + 1
+    assert all(_is_checked(p) for p in kept)
+    third = run()
+    assert third.stdout == first.stdout and "Error reading" not in third.stderr
