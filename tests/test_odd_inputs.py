@@ -7,6 +7,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from stlcg_cli.errors import SpecError
 from stlcg_cli.traces import load_trace_csv
@@ -175,3 +177,52 @@ def test_a_smoothing_just_above_the_limit_is_shown_in_full():
 
     with pytest.raises(SpecError, match=r"got 1000001$"):
         check_smoothing(1000001.0)
+
+
+@pytest.mark.parametrize("depth", [5_000, 100_000])
+@pytest.mark.parametrize("command", ["verify", "simulate"])
+def test_json_nested_too_deep_in_a_plan_or_chi_file_is_exit_2(tmp_path, plan_doc, depth,
+                                                             command):
+    from tests.helpers import invoke
+
+    deep = "[" * depth + "]" * depth
+    if command == "verify":
+        (tmp_path / "p.json").write_text('{"schema_version": 1, "theta": ' + deep + "}")
+        result = invoke("verify", str(tmp_path / "p.json"))
+    else:
+        (tmp_path / "m.yaml").write_text(plan_doc["mission"]["text"])
+        (tmp_path / "chi.json").write_text(deep)
+        result = invoke("simulate", str(tmp_path / "m.yaml"), "--chi-file",
+                        str(tmp_path / "chi.json"))
+    assert result.exit_code == 2, result.stderr
+    assert "too deeply" in result.stderr
+
+
+ROW_VALUES = [0, -1, 2**63, 2**64, 1.5, 1e400, -1e400, float("nan"), "x", "", None, True,
+              [0], {"a": 1}, "0"]
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(field=st.sampled_from(["mission", "method", "seed", "success", "judge_rho", "wall_s",
+                              "compile_s", "examples", "settings", "mip_rho", "certified",
+                              "mission_id"]),
+       value=st.sampled_from(ROW_VALUES), drop=st.booleans())
+def test_any_malformed_bench_row_is_a_located_error_or_a_row(tmp_path_factory, field, value,
+                                                             drop):
+    from stlcg_cli.bench.results import read_results
+    from stlcg_cli.bench.trials import summary_markdown
+
+    folder = tmp_path_factory.mktemp("rows")
+    row = {"mission": "m", "method": "cg", "seed": 0, "success": True, "judge_rho": 0.1,
+           "wall_s": 1.0, "compile_s": 0.5, "examples": 3}
+    if drop:
+        row.pop(field, None)
+    else:
+        row[field] = value
+    (folder / "results.jsonl").write_text(json.dumps(row) + "\n")
+    try:
+        rows, _ = read_results(folder / "results.jsonl")
+    except SpecError as err:
+        assert err.message.startswith(f"{folder / 'results.jsonl'}:1: not a bench row")
+        return
+    summary_markdown(rows)  # what a resume and plot go on to do never fails
