@@ -177,12 +177,15 @@ class BenchFolder:
         self._lock = _lock(self.path)
         try:
             self._check_contents()
-            with contextlib.suppress(FileExistsError):
-                self.plans.mkdir()
         except BaseException:
             self.__exit__(None, None, None)
             raise
         return self
+
+    def make_plans(self) -> None:
+        """Create ``plans/`` (once the run is known to go ahead: a refused run adds nothing)."""
+        with contextlib.suppress(FileExistsError):
+            self.plans.mkdir()
 
     def __exit__(self, *exc: object) -> None:
         if self._lock is not None:

@@ -401,6 +401,7 @@ def _run_in(
                 f"{row['seed']} that does not match this run: {why}; use another --output "
                 "folder, or --restart to discard the old rows"
             )
+    folder.make_plans()
     if torn:  # rewrite without the torn line, so the next append starts on a fresh line
         write_atomic(results, "".join(json.dumps(r) + "\n" for r in rows))
     done = {key_of(r) for r in rows}

@@ -141,7 +141,7 @@ def test_malformed_rows_fail_before_any_trial_runs(tmp_path, monkeypatch):
     (out / "results.jsonl").write_text(json.dumps({**ROW, "seed": "x"}) + "\n")
     with pytest.raises(SpecError, match=r"results.jsonl:1: not a bench row"):
         run_bench([Trial(str(mission), "cg", 0)], out)
-    assert calls == []
+    assert calls == [] and sorted(p.name for p in out.iterdir()) == ["results.jsonl"]
     result = invoke("bench", str(mission), "--methods", "cg", "--seeds", "0", "-o", str(out))
     assert result.exit_code == 2 and "not a bench row" in result.stderr
 
@@ -267,4 +267,6 @@ def test_the_folder_lock_is_released_on_exit(tmp_path):
     with BenchFolder(tmp_path / "b"), pytest.raises(SpecError, match="another stlplan"):
         BenchFolder(tmp_path / "b").__enter__()
     with BenchFolder(tmp_path / "b") as again:
+        assert not again.plans.exists()  # made only when trials are about to run
+        again.make_plans()
         assert again.plans.is_dir()
