@@ -15,7 +15,9 @@ Before anything reads it, a composed document is measured (:func:`compose`): ali
 expand it past ``limits.YAML_NODES`` values, lists and mappings may not nest past
 ``limits.YAML_DEPTH`` levels, and no alias may stand inside the value it names
 (``g: &a [r, *a]``). The C parser (libyaml) composes where PyYAML has it: the same nodes and
-marks, twenty times faster on a large file.
+marks, twenty times faster on a large file. It is stricter in one corner: an escape that
+names no character (a lone surrogate, ``"\\ud800"``) is a syntax error there, where PyYAML's
+own parser lets it through.
 """
 
 from __future__ import annotations

@@ -72,10 +72,19 @@ def test_a_name_the_terminal_cannot_encode_is_escaped(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
-def test_a_lone_surrogate_in_a_name_is_escaped_and_the_junit_report_written(tmp_path):
-    (tmp_path / "m.yaml").write_text(SMALL.replace("name: small-reach", 'name: "a\\ud800b"'))
-    proc = _sh("$STLPLAN check m.yaml --junit r.xml --github", tmp_path)
+def test_a_lone_surrogate_is_escaped_and_the_junit_report_written(tmp_path):
+    """A file name that is not UTF-8 reaches Python as a lone surrogate (\\udcff); it prints
+    as an escape and the JUnit report holds U+FFFD. A YAML escape of a lone surrogate is no
+    character: libyaml refuses it, located (exit 2, not 3)."""
+    name = os.fsdecode(b"m\xff.yaml")
+    (tmp_path / name).write_text(SMALL)
+    proc = _sh("$STLPLAN check $'m\\xff.yaml' --junit r.xml --github", tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert "mission 'a\\ud800b' is valid" in proc.stdout
+    assert "m\\udcff.yaml: mission 'small-reach' is valid" in proc.stdout
     suites = ET.parse(tmp_path / "r.xml").getroot()
-    assert suites.find("testsuite/properties/property").get("value") == "a\ufffdb"
+    assert suites.find("testsuite").get("name") == "check m\ufffd.yaml"
+    (tmp_path / "s.yaml").write_text(SMALL.replace("name: small-reach", 'name: "a\\ud800b"'))
+    proc = _sh("$STLPLAN check s.yaml --junit r.xml", tmp_path)
+    assert proc.returncode == 2 and "s.yaml:2:" in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+    ET.parse(tmp_path / "r.xml")
