@@ -9,6 +9,7 @@ import json
 import math
 import statistics
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -262,9 +263,8 @@ def mission_labels(rows: Iterable[dict[str, Any]]) -> dict[str, str]:
     count: dict[str, int] = {}
     for name in names.values():
         count[name] = count.get(name, 0) + 1
-    return {key: name if count[name] == 1 else f"{name} ({r_id})"
-            for key, name in names.items()
-            for r_id in [key.removeprefix("name:")]}
+    return {key: name if count[name] == 1 else f"{name} ({key.removeprefix('name:')})"
+            for key, name in names.items()}
 
 
 def group_rows(rows: Iterable[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
@@ -378,20 +378,18 @@ def _run_in(
     rows, torn = read_results(results)  # every row checked before any trial runs
     if restart and rows:
         rows, torn = [], True
-    # rows written before mission ids: keyed by a name that only one mission here has
-    from collections import Counter
-
+    # rows written before mission ids: they take the id of the one mission here with their
+    # name (the file is rewritten with it), so that they resume and summarise with it
     count = Counter(names.values())
     legacy = {"name:" + names[t.mission]: t.mission_id or "" for t in trials
               if count[names[t.mission]] == 1}
-
-    def key_of(row: dict[str, Any]) -> RowKey:
-        key = row_key(row)
-        return (legacy.get(key[0], key[0]), key[1], key[2])
-
+    for row in rows:
+        if not row.get("mission_id") and "name:" + row["mission"] in legacy:
+            row["mission_id"] = legacy["name:" + row["mission"]]
+            torn = True
     wanted = {t.key(): t for t in trials}
     for row in rows:
-        trial = wanted.get(key_of(row))
+        trial = wanted.get(row_key(row))
         if trial is None:
             continue
         why = _identity_difference(row, identities[trial])
@@ -404,7 +402,7 @@ def _run_in(
     folder.make_plans()
     if torn:  # rewrite without the torn line, so the next append starts on a fresh line
         write_atomic(results, "".join(json.dumps(r) + "\n" for r in rows))
-    done = {key_of(r) for r in rows}
+    done = {row_key(r) for r in rows}
     todo = [t for t in trials if t.key() not in done]
     total = len(todo)
 

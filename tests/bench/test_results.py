@@ -214,7 +214,10 @@ def test_rows_from_before_mission_ids_still_resume(tmp_path, monkeypatch):
     old = [{k: v for k, v in json.loads(line).items() if k != "mission_id"}
            for line in (out / "results.jsonl").read_text().splitlines()]
     (out / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in old))
-    assert len(run_bench([Trial(str(mission), "cg", 0)], out)) == 1 and len(calls) == 1
+    rows = run_bench([Trial(str(mission), "cg", 0), Trial(str(mission), "cg", 1)], out)
+    assert len(rows) == 2 and calls == [("cg", 0), ("cg", 1)]  # seed 0 resumed
+    assert len({r["mission_id"] for r in read_rows(out / "results.jsonl")}) == 1  # upgraded
+    assert (out / "summary.md").read_text().count("| small-reach | cg | 2/2 |") == 1
 
 
 @pytest.mark.parametrize("kind", ["file", "parent-file", "read-only", "mkdir-fails"])
