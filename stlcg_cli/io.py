@@ -44,7 +44,9 @@ def read_text_file(
         if info.st_size > limit:
             raise SpecError(f"{what} {path} has {info.st_size:,} bytes, above the limit of "
                             f"{limit:,}", source=source)
-        flags = os.O_RDONLY | (0 if follow_links else getattr(os, "O_NOFOLLOW", 0))
+        # no waiting for a writer if a FIFO was put there after the check above
+        flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+        flags |= 0 if follow_links else getattr(os, "O_NOFOLLOW", 0)
         with os.fdopen(os.open(path, flags), "rb") as handle:
             if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):  # swapped while we looked
                 raise SpecError(f"{path} is not a regular file; give a {what}", source=source)
