@@ -311,9 +311,13 @@ def bench_rows(rng: random.Random, work: Path) -> Case:
            "wall_s": 1.0, "compile_s": 0.5, "examples": 3}
     kind = rng.choice(["value", "missing", "fifo", "zero", "link", "many"])
     codes = {2}
-    if kind == "value":
-        key = rng.choice(["seed", "wall_s", "judge_rho", "success", "mission", "settings"])
-        row[key] = rng.choice(["x", [0], None, {"a": 1}, True, 2**64])
+    if kind == "value":  # a value the column cannot hold
+        bad: dict[str, list[object]] = {
+            "seed": ["x", [0], None, True, 2**64, 1.5, -1], "wall_s": ["slow", [0], None, True],
+            "judge_rho": ["x", [0], None, {"a": 1}], "success": ["yes", 1, None, [True]],
+            "mission": ["", None, 3, [0]], "settings": ["x", [0], True, 3]}
+        key = rng.choice(sorted(bad))
+        row[key] = rng.choice(bad[key])
         (folder / "results.jsonl").write_text(json.dumps(row) + "\n" + "1e400\n"[
             : rng.choice([0, 6])])
     elif kind == "missing":
@@ -587,6 +591,9 @@ def main() -> int:
         futures = [pool.submit(run_one, i, args.seed, root) for i in range(args.runs)]
         for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
             results.append(future.result())
+            if results[-1]["problems"] or results[-1].get("harness"):  # say it now
+                print(f"OFF CONTRACT: {json.dumps(results[-1], default=str)}",
+                      file=sys.stderr, flush=True)
             if done % 250 == 0:
                 bad = sum(bool(r["problems"]) for r in results)
                 print(f"{done}/{args.runs} runs, {bad} off contract, "
