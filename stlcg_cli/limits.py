@@ -17,11 +17,21 @@ FILE_BYTES = {
     "plan file": 64 * 2**20,
     "chi file": 64 * 2**20,
     "trace file": 1 * 2**30,
+    "results file": 1 * 2**30,
 }
+#: Values in one mission file, counting a value reached through an alias (``*a``) once per
+#: use: ten levels of ten aliases would expand to 10^10 ("billion laughs"). A file without
+#: aliases cannot come near it within FILE_BYTES.
+YAML_NODES = 1_000_000
+#: Levels of lists and mappings nested in one mission file (a mission needs about 6).
+YAML_DEPTH = 100
 #: Characters of a number written in a mission or spec (a 5001-digit integer is refused).
 NUMBER_CHARS = 64
 #: Steps of a mission's horizon (horizon / dt).
 HORIZON_STEPS = 100_000
+#: Samples of a trace resampled onto a uniform grid (``eval --resample``, whose --dt sets
+#: the grid: 1e-9 s over a few seconds asked for 4.5 GiB).
+RESAMPLE_SAMPLES = 10_000_000
 #: Rows of a --chi-file.
 CHI_ROWS = 100_000
 #: Counts a user sets on the command line or in a mission's planner block.
@@ -59,10 +69,18 @@ NESTING_DEPTH = 200
 #: Nodes of one formula, counting a named formula once per use (names and numbers included):
 #: a 100,000-operator conjunction of comparisons has about 400,000.
 FORMULA_NODES = 2_000_000
+#: Nodes that quantifiers (``forall``, ``exists``) and the region tests inside them may
+#: produce in one formula, counted before any is built: five nested quantifiers over ten
+#: regions make 100,000 copies of their body.
+EXPANSION_NODES = 200_000
 #: The smooth semantics' k: (0, SMOOTHING_MAX]. Smooth robustness is (1/k) logsumexp(k x),
 #: computed on k x with +-1e30 standing for +-inf; past k = 1e6 a robustness of -1e24 already
 #: reads as -inf, and at k = 1e31 a violated spec can print 'inf (satisfied)'.
 SMOOTHING_MAX = 1e6
+#: Missions and methods per mission in one `stlplan plot` of a bench folder (each mission is
+#: a row of panels; 20,000 of them took minutes and a figure no viewer opens).
+PLOT_MISSIONS = 40
+PLOT_METHODS = 16
 #: Characters of a message's quoted user text (a 1 MB token is shown clipped).
 QUOTE_CHARS = 80
 
@@ -88,9 +106,21 @@ def check_smoothing(value: float, option: str = "--smoothing") -> float:
     if not 0 < value <= SMOOTHING_MAX:  # NaN fails too
         raise SpecError(
             f"{option} must be a number in (0, {SMOOTHING_MAX:g}] (the smooth semantics' k), "
-            f"got {value:g}"
+            f"got {shown_number(value)}"
         )
     return value
+
+
+def shown_number(value: float) -> str:
+    """A number for a message, short where that loses nothing (1e+06, 0.5) and in full where
+    it would (1000001 rather than 1e+06, which would read as within a limit of 1e6)."""
+    short = f"{value:g}"
+    try:
+        if float(short) == value:
+            return short
+    except ValueError:  # nan, inf
+        return short
+    return f"{value:.17g}" if not float(value).is_integer() else str(int(value))
 
 
 def check_batch(count: int, samples_per_trace: int, columns: int, what: str) -> None:
@@ -156,6 +186,24 @@ def check_nesting(
             "formula is copied at every use)",
             getattr(node, "span", None),
         )
+
+
+def tree_size(node: object) -> int:
+    """The nodes of a formula or expression counted once per use (as ``check_nesting`` counts
+    them), in time linear in its distinct nodes."""
+    measured: dict[int, int] = {}
+    stack: list[tuple[object, bool]] = [(node, False)]
+    while stack:
+        current, expanded = stack.pop()
+        if id(current) in measured:
+            continue
+        children = _node_children(current)
+        if not expanded:
+            stack.append((current, True))
+            stack.extend((c, False) for c in children if id(c) not in measured)
+            continue
+        measured[id(current)] = 1 + sum(measured[id(c)] for c in children)
+    return measured[id(node)]
 
 
 def _deep_span(node: object, measured: dict[int, tuple[int, int]], limit: int) -> object:

@@ -7,7 +7,6 @@ each other.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Callable, Iterator
@@ -15,8 +14,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import SpecError
-from ..io import read_text_file
+from ..errors import SpecError, printable
+from ..io import parse_json, read_text_file
 
 if TYPE_CHECKING:
     from ..stl import ast
@@ -44,7 +43,7 @@ def warn_traps(formula: ast.Formula, text: str | None, source: str | None) -> No
     from ..stl.traps import formula_warnings
 
     for warning in formula_warnings(formula, text=text, source=source):
-        print(f"warning: {warning}", file=sys.stderr)
+        print(f"warning: {printable(str(warning))}", file=sys.stderr)
 
 
 # -- --chi options ----------------------------------------------------------------------------
@@ -100,9 +99,8 @@ def read_chi_file(path: Path) -> list[dict[str, object]]:
     NaN, Infinity and overflowing numbers such as 1e999 are located errors)."""
     text = read_text_file(path, "chi file")
     try:
-        data = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
-    except json.JSONDecodeError as err:
-        raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
+        data = parse_json(text, path, "chi file", parse_constant=_refuse_constant,
+                          parse_float=_finite_float)
     except _NonFiniteError as bad:
         raise _non_finite_error(path, text, bad.literal) from None
     if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
@@ -200,7 +198,8 @@ def constraint_lines(constraints: dict[str, Any]) -> list[str]:
         verdict = "holds" if c["satisfied"] else "VIOLATED"
         chi = ", ".join(f"{k}={v:.6g}" for k, v in list(c["chi"].items())[:6])
         at = f" at {chi}" if chi else ""
-        lines.append(f"  constraint {name} ({c['expr']}): worst margin {shown} ({verdict}), "
+        expr = printable(c["expr"], lines=False)
+        lines.append(f"  constraint {name} ({expr}): worst margin {shown} ({verdict}), "
                      f"t = {c['time']:g} s{at}")
     return lines
 

@@ -36,7 +36,8 @@ def certify(
     Exit 0 certified (spec lower bound > 0 and every constraint margin's >= 0), 1 violated (a
     counterexample), 4 inconclusive.
     """
-    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file),
+                   outputs={"--output": output}) as rep:
         _certify(rep, plan_file, max_boxes, tolerance, time_limit, seed, output, as_json, quiet)
 
 
@@ -45,15 +46,14 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
              quiet: bool) -> None:
     """The body of `certify`, reporting its cases to ``rep``."""
     from ..certify import certify_document, certify_plan, check_budget
-    from ..errors import SpecError
+    from ..limits import check_seed
 
     check_budget(max_boxes, tolerance, time_limit)
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_seed(seed)
     if output is not None:
         from ..io import check_output
 
-        check_output(output, "report", inputs=[plan_file])
+        check_output(output, "report", inputs=[plan_file], others={"--junit": rep.junit})
     from ..jaxsetup import init_jax
 
     init_jax(x64=True)
@@ -96,5 +96,8 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     else:
         print("\n".join(certify_summary_lines(report)))
         if output is not None:
-            print(f"  report written to {output}", file=sys.stderr)
+            from ..errors import printable
+
+            print(f"  report written to {printable(str(output), lines=False)}",
+                  file=sys.stderr)
     raise exit_with(result.verdict)

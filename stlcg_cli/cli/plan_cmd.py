@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from ..errors import printable
 from ._common import constraint_lines
 from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
 
@@ -86,11 +87,12 @@ def plan(
     no plan can exist: status infeasible, with the bound that proves it)."""
     from ..io import check_output, safe_file_name
     from ..jaxsetup import init_jax
+    from ..limits import check_seed
     from ..mission.loader import load_mission
 
     mission = load_mission(mission_file)
-    if seed is not None and seed < 0:
-        raise fail(f"--seed must be a non-negative integer, got {seed}")
+    if seed is not None:
+        check_seed(seed)
     target = check_output(output or Path(safe_file_name(mission.name, ".plan.json")),
                           "plan file",
                           inputs=[p for p in (mission_file, gain_from, chi_file) if p])
@@ -176,10 +178,10 @@ def plan(
                   f"{r.claimed_rho:.6g}, re-simulated {min(r.resimulated_rho):.6g}")
         if result.search is not None:
             print(f"  {result.search.summary()}")
-        print(f"  plan written to {target}")
+        print(f"  plan written to {printable(str(target), lines=False)}")
     notes = result.notes if result.mip is None else result.notes[1:]
     for note in notes:
-        print(f"note: {note}", file=sys.stderr)
+        print(f"note: {printable(note)}", file=sys.stderr)
     raise exit_with(result.status)
 
 
