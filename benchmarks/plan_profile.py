@@ -46,16 +46,17 @@ def main() -> None:
     import numpy as np
 
     from stlcg_cli.mission.loader import load_mission
-    from stlcg_cli.planning import optimise_round, planner
+    from stlcg_cli.mission.simulate import initial_theta
+    from stlcg_cli.planning import optimise_round, settings_for
     from stlcg_cli.problem import Falsifier, make_problem, make_theta_optimizer, sample_uniform
     from stlcg_cli.search import search_start
     tick("import stlcg_cli planning")
     mission = load_mission(opts.mission)
     tick("load mission")
-    settings = planner.settings_for(mission, {})
+    settings = settings_for(mission, {})
     problem = make_problem(mission, settings.smoothing,
                            constraint_weight=settings.constraint_weight)
-    theta = planner.initial_theta(mission, jnp.float64)
+    theta = initial_theta(mission, jnp.float64)
     rng = np.random.default_rng(opts.seed)
     cap = settings.initial_examples + settings.max_rounds
     buf = np.zeros((cap, problem.chi.size))

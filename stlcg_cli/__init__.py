@@ -14,11 +14,16 @@ The public API, by layer (everything else is internal and may change):
 - Errors: ``SpecError`` for any bad input, with its location.
 
 The parser and analysis are plain Python; names that need JAX are imported on first use so
-that ``import stlcg_cli`` (and the CLI's ``--help``) stays fast.
+that ``import stlcg_cli`` (and the CLI's ``--help``) stays fast. The surface is written once,
+below: the plain imports, and the imports under ``TYPE_CHECKING`` (what type checkers read),
+which ``__getattr__`` performs on first use. ``__all__`` is both (``tests/test_api.py``).
 """
 
 from __future__ import annotations
 
+import ast as _ast
+from functools import cache as _cache
+from pathlib import Path as _Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import SpecError as SpecError
@@ -33,49 +38,6 @@ from .verdicts import PlanStatus as PlanStatus
 from .verdicts import Verdict as Verdict
 
 __version__ = "0.1.0"
-
-_LAZY = {
-    "robustness": "stlcg_cli.stl.evaluate",
-    "compile_formula": "stlcg_cli.stl.compile",
-    "signal_table": "stlcg_cli.stl.compile",
-    "load_mission": "stlcg_cli.mission.loader",
-    "parse_mission": "stlcg_cli.mission.loader",
-    "simulate": "stlcg_cli.mission.simulate",
-    "rollout_fn": "stlcg_cli.mission.simulate",
-    "robustness_fn": "stlcg_cli.mission.simulate",
-    "initial_theta": "stlcg_cli.mission.simulate",
-    "exogenous_space": "stlcg_cli.mission.spaces",
-    "design_space": "stlcg_cli.mission.spaces",
-    "chi_from_values": "stlcg_cli.mission.spaces",
-    "theta_arrays": "stlcg_cli.mission.spaces",
-    "get_model": "stlcg_cli.dynamics.registry",
-    "plan": "stlcg_cli.planning._planner",
-    "settings_for": "stlcg_cli.planning._planner",
-    "PlannerSettings": "stlcg_cli.planning._planner",
-    "PlanResult": "stlcg_cli.planning._planner",
-    "Round": "stlcg_cli.planning._planner",
-    "write_plan": "stlcg_cli.judging._planfile",
-    "load_plan": "stlcg_cli.judging._planfile",
-    "plan_document": "stlcg_cli.judging._planfile",
-    "LoadedPlan": "stlcg_cli.judging._planfile",
-    "Falsifier": "stlcg_cli.problem._falsify",
-    "FalsifySettings": "stlcg_cli.problem._falsify",
-    "FalsifyResult": "stlcg_cli.problem._falsify",
-    "falsify_plan": "stlcg_cli.judging._falsify_plan",
-    "falsify_document": "stlcg_cli.judging._falsify_plan",
-    "FalsifyReport": "stlcg_cli.judging._falsify_plan",
-    "verify_plan": "stlcg_cli.judging._verify",
-    "verify_document": "stlcg_cli.judging._verify",
-    "VerifyReport": "stlcg_cli.judging._verify",
-    "CertifyBudget": "stlcg_cli.judging._verify",
-    "certify_plan": "stlcg_cli.certify._search",
-    "Certifier": "stlcg_cli.certify._search",
-    "CertifyResult": "stlcg_cli.certify._results",
-    "certify_document": "stlcg_cli.certify._report",
-    "Mission": "stlcg_cli.mission.model",
-    "Model": "stlcg_cli.dynamics.base",
-    "model_ids": "stlcg_cli.dynamics.registry",
-}
 
 if TYPE_CHECKING:
     from .certify import Certifier as Certifier
@@ -120,64 +82,34 @@ if TYPE_CHECKING:
     from .stl.evaluate import robustness as robustness
 
 
+@_cache
+def _surface() -> tuple[dict[str, str], tuple[str, ...]]:
+    """(name -> module of every import under ``TYPE_CHECKING``, every public name), read
+    from this file: the surface is written once."""
+    tree = _ast.parse(_Path(__file__).read_text(encoding="utf-8"))
+    lazy: dict[str, str] = {}
+    eager: list[str] = []
+    for node in tree.body:
+        if isinstance(node, _ast.If) and isinstance(node.test, _ast.Name) and (
+                node.test.id == "TYPE_CHECKING"):
+            for item in node.body:
+                if isinstance(item, _ast.ImportFrom):
+                    lazy.update({a.name: f"{__name__}.{item.module}" for a in item.names})
+        elif isinstance(node, _ast.ImportFrom) and node.level:
+            eager += [a.name for a in node.names if a.asname == a.name]
+    return lazy, tuple(sorted({*eager, *lazy, "__version__"}))
+
+
 def __getattr__(name: str) -> Any:
-    if name in _LAZY:
+    if name == "__all__":
+        return list(_surface()[1])
+    module = _surface()[0].get(name)
+    if module is not None:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        return getattr(importlib.import_module(module), name)
     raise AttributeError(f"module 'stlcg_cli' has no attribute {name!r}")
 
 
-__all__ = [
-    "Certifier",
-    "CertifyBudget",
-    "CertifyResult",
-    "Falsifier",
-    "FalsifyReport",
-    "FalsifyResult",
-    "FalsifySettings",
-    "LoadedPlan",
-    "Mission",
-    "Model",
-    "PlanResult",
-    "PlanStatus",
-    "PlannerSettings",
-    "Round",
-    "SpecError",
-    "Verdict",
-    "VerifyReport",
-    "__version__",
-    "certify_document",
-    "certify_plan",
-    "chi_from_values",
-    "compile_formula",
-    "design_space",
-    "exogenous_space",
-    "falsify_document",
-    "falsify_plan",
-    "format_formula",
-    "future_horizon",
-    "get_model",
-    "initial_theta",
-    "load_mission",
-    "load_plan",
-    "model_ids",
-    "parse_expression",
-    "parse_formula",
-    "parse_mission",
-    "past_horizon",
-    "plan",
-    "plan_document",
-    "robustness",
-    "robustness_fn",
-    "rollout_fn",
-    "settings_for",
-    "signal_names",
-    "signal_table",
-    "simulate",
-    "smoothing_error_bound",
-    "theta_arrays",
-    "verify_document",
-    "verify_plan",
-    "write_plan",
-]
+def __dir__() -> list[str]:
+    return [*globals(), *_surface()[1]]

@@ -503,7 +503,7 @@ def test_a_damaged_kept_lowering_is_never_a_failure(tmp_path_factory, damage):
     import jax
     import jax.numpy as jnp
 
-    from stlcg_cli import _lowerings
+    from stlcg_cli import lowerings as _lowerings
 
     folder = tmp_path_factory.mktemp("kept")
 

@@ -31,6 +31,7 @@ RANKS = {
     "search": 6,
     "planning": 7,
     "judging": 8,
+    "usecases": 9,
     "bench": 9,
     "plots": 10,
     "cli": 11,

@@ -3,37 +3,16 @@
 from __future__ import annotations
 
 import sys
-from enum import Enum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
+from ..choices import Method, Objective
+from ..choices import SearchMode as Search
 from ..errors import printable
 from ._common import constraint_lines
 from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
-
-if TYPE_CHECKING:
-    from ..arrays import FloatArray
-    from ..mission.model import Mission
-
-
-class Method(str, Enum):
-    cg = "cg"
-    dr = "dr"
-    nominal = "nominal"
-    mip = "mip"
-
-
-class Search(str, Enum):
-    auto = "auto"
-    always = "always"
-    off = "off"
-
-
-class Objective(str, Enum):
-    mean = "mean"
-    soft_worst = "soft-worst"
 
 
 @handle_errors
@@ -98,43 +77,25 @@ def plan(
                           inputs=[p for p in (mission_file, gain_from, chi_file) if p])
     init_jax(x64=True)
     from ..judging import plan_document, write_plan
-    from ..planning import plan as run_plan
-    from ..planning import settings_for
+    from ..usecases import PlanRequest, plan_mission, rounds_of
     from ._common import round_progress
 
-    settings = settings_for(mission, {
-        "method": method.value if method else None,
-        "initial_examples": initial_examples,
-        "max_rounds": max_rounds,
-        "smoothing": smoothing,
-        "inner_iterations": inner_iterations,
-        "objective": objective.value if objective else None,
-        "dr_examples": dr_examples,
-        "tolerance": tolerance,
-        "mip_time_limit": time_limit,
-        "mip_facets": facets,
-        "search": search.value if search else None,
-        "starts": starts,
+    request = PlanRequest(overrides={  # each a PlannerSettings field; None: not given
+        "method": method, "initial_examples": initial_examples, "max_rounds": max_rounds,
+        "smoothing": smoothing, "inner_iterations": inner_iterations, "objective": objective,
+        "dr_examples": dr_examples, "tolerance": tolerance, "mip_time_limit": time_limit,
+        "mip_facets": facets, "search": search, "starts": starts,
         "continuation": continuation,
         "mip_seed": None if mip_seed is None else ("on" if mip_seed else "off"),
         "bound_time_limit": bound_time_limit,
-    })
-    mip_examples, mip_gain = _mip_inputs(mission, settings.method, gain_from, chi_file)
-    if seed is None:
-        seed = int(mission.planner.get("seed", 0))  # type: ignore[call-overload]  # validated by the loader
-    rounds = settings.max_rounds if settings.method == "cg" else 1
+    }, seed=seed, gain_from=gain_from, chi_file=chi_file)
     try:
-        with round_progress(rounds, quiet) as progress:
-            result = run_plan(mission, settings, seed=seed, progress=progress,
-                              mip_examples=mip_examples, mip_gain=mip_gain)
+        with round_progress(rounds_of(mission, request), quiet) as progress:
+            result = plan_mission(mission, request, progress)
     except KeyboardInterrupt:
         raise fail("interrupted: no plan was written", INTERRUPTED) from None
     except Terminated:
         raise fail("terminated: no plan was written", TERMINATED) from None
-    from ..mission.nan import check_robustness
-
-    check_robustness(mission, result.theta, result.worst.chi, result.worst.rho,
-                     "the worst-case robustness")
     write_plan(result, target)
     doc = plan_document(result)
     if as_json:
@@ -165,8 +126,8 @@ def plan(
                   f"({w.evaluated} chi evaluated); nominal {result.rho_nominal:.6g}")
         for line in constraint_lines(doc["constraints"]):
             print(line)
-        print(f"  method {settings.method}, seed {seed}, {len(result.history)} rounds, "
-              f"{len(result.examples)} examples "
+        print(f"  method {result.settings.method}, seed {result.seed}, "
+              f"{len(result.history)} rounds, {len(result.examples)} examples "
               f"({int(result.counterexample.sum())} counterexamples)")
         print(f"  time {result.total_seconds:.1f} s (compile {result.compile_seconds:.1f} s, "
               f"optimise {result.optimise_seconds:.1f} s)")
@@ -183,34 +144,3 @@ def plan(
     for note in notes:
         print(f"note: {printable(note)}", file=sys.stderr)
     raise exit_with(result.status)
-
-
-def _mip_inputs(
-    mission: Mission, method: str, gain_from: Path | None, chi_file: Path | None
-) -> tuple[FloatArray | None, FloatArray | None]:
-    """The examples and fixed gain that --chi-file and --gain-from give the mip method."""
-    import numpy as np
-
-    from ..errors import SpecError
-
-    if method != "mip":
-        if gain_from is not None or chi_file is not None:
-            raise SpecError("--gain-from and --chi-file are options of --method mip")
-        return None, None
-    examples = gain = None
-    if chi_file is not None:
-        from ..mission.spaces import chi_from_values, exogenous_space
-        from ._common import read_chi_file
-
-        space = exogenous_space(mission)
-        rows = read_chi_file(chi_file)
-        examples = np.stack([chi_from_values(space, row, where=f"{chi_file}[{i}]")
-                             for i, row in enumerate(rows)])
-    if gain_from is not None:
-        from ..judging import load_plan
-
-        loaded = load_plan(gain_from)
-        if "K" not in loaded.theta:
-            raise SpecError(f"{gain_from}: the plan has no gain K (an open-loop design)")
-        gain = np.asarray(loaded.theta["K"], float)
-    return examples, gain

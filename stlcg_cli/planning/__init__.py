@@ -16,17 +16,23 @@ from ._result import Round as Round
 from ._run import problem_for as problem_for
 from ._second_chance import has_stalled as has_stalled
 from ._settings import METHODS as METHODS
+from ._settings import Method as Method
+from ._settings import Objective as Objective
 from ._settings import PlannerSettings as PlannerSettings
+from ._settings import SearchMode as SearchMode
 from ._settings import settings_dict as settings_dict
 from ._settings import settings_for as settings_for
 
 __all__ = [
     "METHODS",
     "RETRY_STEPS",
+    "Method",
+    "Objective",
     "PlanResult",
     "PlannerSettings",
     "ProgressFn",
     "Round",
+    "SearchMode",
     "check_initial_feasibility",
     "falsifier_for",
     "has_stalled",

@@ -5,9 +5,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
+from enum import Enum
 from typing import Any
 
+from ..choices import Method as Method
+from ..choices import Objective as Objective
+from ..choices import SearchMode as SearchMode
 from ..errors import SpecError
 from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
@@ -15,7 +19,7 @@ from ..problem import CONSTRAINT_WEIGHT, OBJECTIVES, FalsifySettings
 from ..search import SearchSettings
 from ..search import validate as validate_search
 
-METHODS = ("cg", "dr", "nominal", "mip")
+METHODS = tuple(m.value for m in Method)
 
 
 @dataclass(frozen=True)
@@ -103,9 +107,12 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
     for key in _FROM_MISSION:
         if key in mission.planner:
             values[key] = mission.planner[key]
+    known = {f.name for f in fields(PlannerSettings)}
     for key, value in (overrides or {}).items():
+        if key not in known:
+            raise SpecError(f"unknown planner setting '{key}'")
         if value is not None:
-            values[key] = value
+            values[key] = value.value if isinstance(value, Enum) else value
     settings = replace(PlannerSettings(), **values)
     if settings.method not in METHODS:
         raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'")

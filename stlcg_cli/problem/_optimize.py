@@ -13,12 +13,13 @@ import jax
 import jax.numpy as jnp
 import optax
 
+from ..choices import Objective
 from ..jaxsetup import loop_options
 from ..lowerings import register_output
 from ..mission.spaces import Theta
 from ._problem import Problem
 
-OBJECTIVES = ("mean", "soft-worst")
+OBJECTIVES = tuple(o.value for o in Objective)
 
 
 class ThetaResult(NamedTuple):

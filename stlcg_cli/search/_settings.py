@@ -8,11 +8,12 @@ from dataclasses import dataclass
 
 import jax
 
+from ..choices import SearchMode
 from ..errors import SpecError
 from ..mission.spaces import Theta
 from ..problem import ThetaResult
 
-SEARCH_MODES = ("auto", "always", "off")
+SEARCH_MODES = tuple(m.value for m in SearchMode)
 MIP_SEED_MODES = ("auto", "on", "off")
 #: The continuation's stages, as factors of the mission's smoothing k (the last is k itself).
 CONTINUATION = (0.01, 0.1, 1.0)

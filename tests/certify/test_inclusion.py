@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from stlcg_cli.certify import inclusion as iv
+from stlcg_cli.problem import inclusion as iv
 
 
 def random_intervals(rng: np.random.Generator, n: int, scale: float = 3.0, positive=False):

@@ -238,3 +238,13 @@ def test_counterexamples_per_round_is_a_checked_setting(mission):
     assert settings_for(mission, {"counterexamples": 3}).counterexamples == 3
     with pytest.raises(SpecError, match=r"counterexamples .* must be at least 1"):
         settings_for(mission, {"counterexamples": 0})
+
+
+def test_the_typed_choices_are_the_vocabularys():
+    from stlcg_cli.planning import METHODS, Method, Objective, SearchMode
+    from stlcg_cli.problem import OBJECTIVES
+    from stlcg_cli.search import SEARCH_MODES
+
+    assert tuple(m.value for m in Method) == METHODS
+    assert tuple(m.value for m in SearchMode) == SEARCH_MODES
+    assert tuple(m.value for m in Objective) == OBJECTIVES
