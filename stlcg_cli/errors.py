@@ -121,6 +121,15 @@ def printable(text: str, *, lines: bool = True, leading: bool = True) -> str:
     return text
 
 
+class SettingError(SpecError):
+    """A planner setting out of its domain; ``setting`` names it (``PlannerSettings``'s
+    field), so a caller can say where it came from (the CLI adds its option)."""
+
+    def __init__(self, message: str, setting: str) -> None:
+        super().__init__(message)
+        self.setting = setting
+
+
 class NumericalError(ArithmeticError):
     """A computation gave NaN (or another value that is no verdict): exit 3, not a verdict.
 

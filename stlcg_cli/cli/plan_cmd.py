@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -13,6 +13,20 @@ from ..choices import SearchMode as Search
 from ..errors import printable
 from ._common import constraint_lines
 from .exits import INTERRUPTED, TERMINATED, Terminated, exit_with, fail, handle_errors
+
+if TYPE_CHECKING:
+    from ..errors import SettingError, SpecError
+
+#: The option of each planner setting (a ``PlannerSettings`` field) that `plan` sets.
+OPTIONS = {
+    "method": "--method", "initial_examples": "--initial-examples",
+    "max_rounds": "--max-rounds", "smoothing": "--smoothing",
+    "inner_iterations": "--inner-iterations", "objective": "--objective",
+    "dr_examples": "--dr-examples", "tolerance": "--tolerance",
+    "mip_time_limit": "--time-limit", "mip_facets": "--facets", "search": "--search",
+    "starts": "--starts", "continuation": "--continuation", "mip_seed": "--mip-seed",
+    "bound_time_limit": "--bound-time-limit",
+}
 
 
 @handle_errors
@@ -76,6 +90,7 @@ def plan(
                           "plan file",
                           inputs=[p for p in (mission_file, gain_from, chi_file) if p])
     init_jax(x64=True)
+    from ..errors import SettingError
     from ..judging import plan_document, write_plan
     from ..usecases import PlanRequest, plan_mission, rounds_of
     from ._common import round_progress
@@ -92,6 +107,8 @@ def plan(
     try:
         with round_progress(rounds_of(mission, request), quiet) as progress:
             result = plan_mission(mission, request, progress)
+    except SettingError as err:
+        raise named(err) from None
     except KeyboardInterrupt:
         raise fail("interrupted: no plan was written", INTERRUPTED) from None
     except Terminated:
@@ -144,3 +161,12 @@ def plan(
     for note in notes:
         print(f"note: {printable(note)}", file=sys.stderr)
     raise exit_with(result.status)
+
+
+def named(err: SettingError) -> SpecError:
+    """The error, naming where the setting came from: its option, else the mission."""
+    from ..errors import SpecError
+
+    where = OPTIONS.get(err.setting, "the mission's planner block")
+    label = f"planner setting {err.setting}"
+    return SpecError(err.message.replace(label, f"{label} ({where})", 1))

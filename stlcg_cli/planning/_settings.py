@@ -12,7 +12,7 @@ from typing import Any
 from ..choices import Method as Method
 from ..choices import Objective as Objective
 from ..choices import SearchMode as SearchMode
-from ..errors import SpecError
+from ..errors import SettingError, SpecError
 from ..limits import check_count, check_smoothing
 from ..mission.model import Mission
 from ..problem import CONSTRAINT_WEIGHT, OBJECTIVES, FalsifySettings
@@ -114,53 +114,52 @@ def settings_for(mission: Mission, overrides: Mapping[str, Any] | None = None) -
         if value is not None:
             values[key] = value.value if isinstance(value, Enum) else value
     settings = replace(PlannerSettings(), **values)
-    if settings.method not in METHODS:
-        raise SpecError(f"method must be one of {', '.join(METHODS)}, got '{settings.method}'")
-    if settings.objective not in OBJECTIVES:
-        raise SpecError(f"objective must be one of {', '.join(OBJECTIVES)}, "
-                        f"got '{settings.objective}'")
-    for name in ("initial_examples", "max_rounds", "counterexamples", "inner_iterations",
-                 "dr_examples",
-                 "adversary_budget", "adversary_restarts", "adversary_iterations"):
-        label = _setting_label(name)
-        if int(getattr(settings, name)) < 1:
-            raise SpecError(f"{label} must be at least 1, got {getattr(settings, name)}")
-        check_count(name, int(getattr(settings, name)), option=label)
-    if not settings.mip_time_limit > 0:
-        raise SpecError(f"{_setting_label('mip_time_limit')} must be positive, got "
-                        f"{settings.mip_time_limit}")
-    if int(settings.mip_facets) < 4:
-        raise SpecError(f"{_setting_label('mip_facets')} must be at least 4, got "
-                        f"{settings.mip_facets}")
-    check_smoothing(float(settings.smoothing), _setting_label("smoothing"))
-    if not (float(settings.tolerance) >= 0 and math.isfinite(float(settings.tolerance))):
-        raise SpecError(f"{_setting_label('tolerance')} must be a non-negative number, got "
-                        f"{settings.tolerance}")
-    if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
-        raise SpecError(f"constraint_weight must be a positive number, got "
-                        f"{settings.constraint_weight}")
-    if int(settings.starts) < 1:
-        raise SpecError(f"{_setting_label('starts')} must be at least 1, got {settings.starts}")
-    validate_search(settings.search_settings())
-    check_count("starts", int(settings.starts), option=_setting_label("starts"))
+    check_settings(settings)
     return settings
 
 
-#: The `stlplan plan` option of each planner setting that has one.
-_OPTIONS = {"initial_examples": "--initial-examples", "max_rounds": "--max-rounds",
-            "inner_iterations": "--inner-iterations", "dr_examples": "--dr-examples",
-            "smoothing": "--smoothing", "tolerance": "--tolerance",
-            "mip_time_limit": "--time-limit",
-            "mip_facets": "--facets", "starts": "--starts",
-            "bound_time_limit": "--bound-time-limit"}
+def check_settings(settings: PlannerSettings) -> None:
+    """SettingError (naming the setting) for a value out of its domain."""
+    if settings.method not in METHODS:
+        raise SettingError(f"{_label('method')} must be one of {', '.join(METHODS)}, got "
+                           f"'{settings.method}'", "method")
+    if settings.objective not in OBJECTIVES:
+        raise SettingError(f"{_label('objective')} must be one of {', '.join(OBJECTIVES)}, "
+                           f"got '{settings.objective}'", "objective")
+    for name in ("initial_examples", "max_rounds", "counterexamples", "inner_iterations",
+                 "dr_examples", "adversary_budget", "adversary_restarts",
+                 "adversary_iterations", "starts"):
+        value = int(getattr(settings, name))
+        if value < 1:
+            raise SettingError(f"{_label(name)} must be at least 1, got {value}", name)
+        try:
+            check_count(name, value, option=_label(name))
+        except SpecError as err:
+            raise SettingError(err.message, name) from None
+    for name in ("mip_time_limit", "mip_seed_time_limit", "bound_time_limit"):
+        seconds = float(getattr(settings, name))
+        if not (seconds > 0 and math.isfinite(seconds)):
+            raise SettingError(f"{_label(name)} must be a positive number of seconds, got "
+                               f"{seconds:g}", name)
+    if int(settings.mip_facets) < 4:
+        raise SettingError(f"{_label('mip_facets')} must be at least 4, got "
+                           f"{settings.mip_facets}", "mip_facets")
+    try:
+        check_smoothing(float(settings.smoothing), _label("smoothing"))
+    except SpecError as err:
+        raise SettingError(err.message, "smoothing") from None
+    if not (float(settings.tolerance) >= 0 and math.isfinite(float(settings.tolerance))):
+        raise SettingError(f"{_label('tolerance')} must be a non-negative number, got "
+                           f"{settings.tolerance}", "tolerance")
+    if not (settings.constraint_weight > 0 and math.isfinite(settings.constraint_weight)):
+        raise SettingError(f"{_label('constraint_weight')} must be a positive number, got "
+                           f"{settings.constraint_weight}", "constraint_weight")
+    validate_search(settings.search_settings())
 
 
-def _setting_label(name: str) -> str:
-    """A planner setting as messages name it: the mission's key and its option, if any."""
-    option = _OPTIONS.get(name)
-    where = option or "the mission's planner block"
-    return f"planner setting {name} ({where})"
-
+def _label(name: str) -> str:
+    """A planner setting as messages name it (a caller may add where it came from)."""
+    return f"planner setting {name}"
 
 
 def settings_dict(settings: PlannerSettings) -> dict[str, Any]:
