@@ -18,7 +18,9 @@ robustness) <= g(the MILP's bound): the bound reported.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import threading
 import time
 from collections.abc import Callable
@@ -94,16 +96,22 @@ def milp_bound(mission: Mission, *, time_limit: float, facets: int = 16, seed: i
 
 
 class PendingBound:
-    """``milp_bound`` on a thread of its own (HiGHS releases the GIL), stopped early by
-    ``cancel`` once it is no longer wanted (a plan turned up)."""
+    """``milp_bound`` on a thread of its own (HiGHS releases the GIL) at the lowest CPU
+    priority, so that it takes only the time the planner leaves idle (the MIP seed it runs
+    beside keeps its core), stopped early by ``cancel`` once it is no longer wanted (a plan
+    turned up)."""
 
     def __init__(self, mission: Mission, *, time_limit: float, facets: int = 16,
                  seed: int = 0) -> None:
         self._cancelled = threading.Event()
         self._pool = ThreadPoolExecutor(1)
-        self._future = self._pool.submit(milp_bound, mission, time_limit=time_limit,
-                                         facets=facets, seed=seed,
-                                         stop=self._cancelled.is_set)
+
+        def run() -> UpperBound | None:
+            _yield_the_cpu()
+            return milp_bound(mission, time_limit=time_limit, facets=facets, seed=seed,
+                              stop=self._cancelled.is_set)
+
+        self._future = self._pool.submit(run)
 
     def cancel(self) -> None:
         self._cancelled.set()
@@ -114,3 +122,10 @@ class PendingBound:
             return self._future.result()
         finally:
             self._pool.shutdown()
+
+
+def _yield_the_cpu() -> None:
+    """Lower this thread's CPU priority to the least (nice 19; a no-op where threads have no
+    priority of their own)."""
+    with contextlib.suppress(AttributeError, OSError):
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
