@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from .ci import GithubOption, JunitOption, Reporter, reporting
 from .exits import exit_with, handle_errors
+
+if TYPE_CHECKING:
+    from ..judging import VerifyReport
 
 
 @handle_errors
@@ -97,27 +100,32 @@ def _verify(
     if as_json:
         print(dumps(report), end="")
     else:
-        for label, point in report["points"].items():
-            verdict = "satisfied" if point["satisfied"] else "VIOLATED"
-            print(f"{label}: exact robustness {point['rho_exact']:.6g} ({verdict}), smooth "
-                  f"{point['rho_smooth']:.6g}")
-            for name, value in point["formulas"].items():
-                print(f"  {value:>12.6g}  {name}")
-            for name, value in point["constraints"].items():
-                held = "holds" if value >= 0 else "VIOLATED"
-                print(f"  {value:>12.6g}  constraint {name} ({held})")
-        if samples:
-            s = report["samples"]
-            print(f"{s['count']} random chi: min {s['min']:.6g}, mean {s['mean']:.6g}, "
-                  f"{100 * s['fraction_satisfied']:.1f}% satisfied; worst is sample "
-                  f"{s['worst_index']}, closest to failing at t = {s['closest_time']:g} s")
-            for name, c in s.get("constraints", {}).items():
-                print(f"  constraint {name}: min margin {c['min']:.6g}, "
-                      f"{100 * c['fraction_satisfied']:.1f}% hold; worst is sample "
-                      f"{c['worst_index']} at t = {c['time']:g} s")
+        for line in verify_lines(result):
+            print(line)
         if certify:
             print("certify: " + "\n".join(certify_summary_lines(report["certify"])))
     raise exit_with(result.verdict)
+
+
+def verify_lines(result: VerifyReport) -> list[str]:
+    """The text report: each checked point, then the random samples' summary."""
+    lines = []
+    for point in result.points:
+        verdict = "satisfied" if point.satisfied else "VIOLATED"
+        lines.append(f"{point.label}: exact robustness {point.rho_exact:.6g} ({verdict}), "
+                     f"smooth {point.rho_smooth:.6g}")
+        lines += [f"  {value:>12.6g}  {name}" for name, value in point.formulas.items()]
+        lines += [f"  {value:>12.6g}  constraint {name} ({'holds' if value >= 0 else 'VIOLATED'})"
+                  for name, value in point.constraints.items()]
+    s = result.samples
+    if s is not None and s.count:
+        lines.append(f"{s.count} random chi: min {s.min:.6g}, mean {s.mean:.6g}, "
+                     f"{100 * s.fraction_satisfied:.1f}% satisfied; worst is sample "
+                     f"{s.worst_index}, closest to failing at t = {s.closest_time:g} s")
+        lines += [f"  constraint {c.name}: min margin {c.min:.6g}, "
+                  f"{100 * c.fraction_satisfied:.1f}% hold; worst is sample {c.worst_index} "
+                  f"at t = {c.time:g} s" for c in s.constraints]
+    return lines
 
 
 def _constraint_rows(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
