@@ -73,7 +73,7 @@ def test_mip_examples_and_gain_from_files(mission, tmp_path):
     (["MISSION", "--method", "cg", "--gain-from", "x.json"], "options of --method mip"),
     (["MISSION", "--method", "mip", "--facets", "2"], "mip_facets (--facets) must be at least 4"),
     (["MISSION", "--method", "mip", "--time-limit", "0"],
-     "mip_time_limit (--time-limit) must be positive"),
+     "mip_time_limit (--time-limit) must be a positive number of seconds"),
 ])
 def test_bad_mip_input_is_exit_2(mission, args, message):
     args = [str(mission) if a == "MISSION" else a for a in args]

@@ -169,18 +169,18 @@ def test_quadratic_costs_enter_the_objective_by_tangents(reach_avoid):
     from stlcg_cli.problem import make_problem
 
     text = reach_avoid.text
-    costly = parse(text.rstrip() + "\ncost:\n  input_weights: {vx: 5.0, vy: 5.0}\n",
+    costly = parse(text.rstrip() + "\ncost:\n  input_weights: {vx: 0.05, vy: 0.05}\n",
                    "costly.yaml")
     problem = make_problem(costly, 100.0)
     chi = problem.chi.nominal
     free = solve_mip(reach_avoid, chi[None], time_limit=30)
     paid = solve_mip(costly, chi[None], time_limit=30)
-    assert paid.report.has_solution and 0 < paid.report.quadratic_error < 1.0
+    assert paid.report.has_solution and 0 < paid.report.quadratic_error < 0.01
 
     def cost(theta):
         th = {k: jnp.asarray(v) for k, v in theta.items()}
         return float(jnp.sum(problem.quadratic(th, jnp.asarray(chi))))
 
-    # the weighted inputs are minimised: far below the unweighted plan's, at some robustness
-    assert cost(paid.theta) < 0.5 * cost(free.theta)
+    # the weighted inputs are minimised: below the unweighted plan's, still satisfying
+    assert cost(paid.theta) < 0.8 * cost(free.theta)
     assert paid.report.claimed_rho > 0

@@ -236,7 +236,7 @@ def test_counterexamples_per_round_is_a_checked_setting(mission):
     from stlcg_cli.errors import SpecError
 
     assert settings_for(mission, {"counterexamples": 3}).counterexamples == 3
-    with pytest.raises(SpecError, match=r"counterexamples .* must be at least 1"):
+    with pytest.raises(SpecError, match="planner setting counterexamples must be at least 1"):
         settings_for(mission, {"counterexamples": 0})
 
 
