@@ -19,8 +19,9 @@ certification not included), and how fast the default run reported the infeasibl
 
 Instances 0-19 of every family are reserved for training: the defaults of the global step
 and of the bound were chosen looking at narrow passage and stepping stones 0-11 and at
-stlpy's own instances at horizons 50-100; 100-119 are held out and were not looked at. Writes ``FOLDER/<family>/default`` and
-``FOLDER/<family>/reference`` (stlplan bench folders) and ``FOLDER/summary.md``.
+stlpy's own instances at horizons 50-100; 100-119 are held out and were not looked at.
+Writes ``FOLDER/<family>/default`` and ``FOLDER/<family>/reference`` (stlplan bench
+folders) and ``FOLDER/summary.md``.
 """
 
 from __future__ import annotations
