@@ -14,11 +14,16 @@ The public API, by layer (everything else is internal and may change):
 - Errors: ``SpecError`` for any bad input, with its location.
 
 The parser and analysis are plain Python; names that need JAX are imported on first use so
-that ``import stlcg_cli`` (and the CLI's ``--help``) stays fast.
+that ``import stlcg_cli`` (and the CLI's ``--help``) stays fast. The surface is written once,
+below: the plain imports, and the imports under ``TYPE_CHECKING`` (what type checkers read),
+which ``__getattr__`` performs on first use. ``__all__`` is both (``tests/test_api.py``).
 """
 
 from __future__ import annotations
 
+import ast as _ast
+from functools import cache as _cache
+from pathlib import Path as _Path
 from typing import TYPE_CHECKING, Any
 
 from .errors import SpecError as SpecError
@@ -34,57 +39,25 @@ from .verdicts import Verdict as Verdict
 
 __version__ = "0.1.0"
 
-_LAZY = {
-    "robustness": "stlcg_cli.stl.evaluate",
-    "compile_formula": "stlcg_cli.stl.compile",
-    "signal_table": "stlcg_cli.stl.compile",
-    "load_mission": "stlcg_cli.mission.loader",
-    "parse_mission": "stlcg_cli.mission.loader",
-    "simulate": "stlcg_cli.mission.simulate",
-    "rollout_fn": "stlcg_cli.mission.simulate",
-    "robustness_fn": "stlcg_cli.mission.simulate",
-    "initial_theta": "stlcg_cli.mission.simulate",
-    "exogenous_space": "stlcg_cli.mission.spaces",
-    "design_space": "stlcg_cli.mission.spaces",
-    "chi_from_values": "stlcg_cli.mission.spaces",
-    "theta_arrays": "stlcg_cli.mission.spaces",
-    "get_model": "stlcg_cli.dynamics.registry",
-    "plan": "stlcg_cli.planning.planner",
-    "settings_for": "stlcg_cli.planning.planner",
-    "PlannerSettings": "stlcg_cli.planning.planner",
-    "PlanResult": "stlcg_cli.planning.planner",
-    "Round": "stlcg_cli.planning.planner",
-    "write_plan": "stlcg_cli.planning.planfile",
-    "load_plan": "stlcg_cli.planning.planfile",
-    "plan_document": "stlcg_cli.planning.planfile",
-    "LoadedPlan": "stlcg_cli.planning.planfile",
-    "Falsifier": "stlcg_cli.planning.falsify",
-    "FalsifySettings": "stlcg_cli.planning.falsify",
-    "FalsifyResult": "stlcg_cli.planning.falsify",
-    "falsify_plan": "stlcg_cli.planning.judge",
-    "falsify_document": "stlcg_cli.planning.judge",
-    "FalsifyReport": "stlcg_cli.planning.judge",
-    "verify_plan": "stlcg_cli.planning.verify",
-    "verify_document": "stlcg_cli.planning.verify",
-    "VerifyReport": "stlcg_cli.planning.verify",
-    "CertifyBudget": "stlcg_cli.planning.verify",
-    "certify_plan": "stlcg_cli.certify.search",
-    "Certifier": "stlcg_cli.certify.search",
-    "CertifyResult": "stlcg_cli.certify.results",
-    "certify_document": "stlcg_cli.certify.report",
-    "Mission": "stlcg_cli.mission.model",
-    "Model": "stlcg_cli.dynamics.base",
-    "model_ids": "stlcg_cli.dynamics.registry",
-}
-
 if TYPE_CHECKING:
-    from .certify.report import certify_document as certify_document
-    from .certify.results import CertifyResult as CertifyResult
-    from .certify.search import Certifier as Certifier
-    from .certify.search import certify_plan as certify_plan
+    from .certify import Certifier as Certifier
+    from .certify import CertifyResult as CertifyResult
+    from .certify import certify_document as certify_document
+    from .certify import certify_plan as certify_plan
     from .dynamics.base import Model as Model
     from .dynamics.registry import get_model as get_model
     from .dynamics.registry import model_ids as model_ids
+    from .judging import CertifyBudget as CertifyBudget
+    from .judging import FalsifyReport as FalsifyReport
+    from .judging import LoadedPlan as LoadedPlan
+    from .judging import VerifyReport as VerifyReport
+    from .judging import falsify_document as falsify_document
+    from .judging import falsify_plan as falsify_plan
+    from .judging import load_plan as load_plan
+    from .judging import plan_document as plan_document
+    from .judging import verify_document as verify_document
+    from .judging import verify_plan as verify_plan
+    from .judging import write_plan as write_plan
     from .mission.loader import load_mission as load_mission
     from .mission.loader import parse_mission as parse_mission
     from .mission.model import Mission as Mission
@@ -96,88 +69,47 @@ if TYPE_CHECKING:
     from .mission.spaces import design_space as design_space
     from .mission.spaces import exogenous_space as exogenous_space
     from .mission.spaces import theta_arrays as theta_arrays
-    from .planning.falsify import Falsifier as Falsifier
-    from .planning.falsify import FalsifyResult as FalsifyResult
-    from .planning.falsify import FalsifySettings as FalsifySettings
-    from .planning.judge import FalsifyReport as FalsifyReport
-    from .planning.judge import falsify_document as falsify_document
-    from .planning.judge import falsify_plan as falsify_plan
-    from .planning.planfile import LoadedPlan as LoadedPlan
-    from .planning.planfile import load_plan as load_plan
-    from .planning.planfile import plan_document as plan_document
-    from .planning.planfile import write_plan as write_plan
-    from .planning.planner import PlannerSettings as PlannerSettings
-    from .planning.planner import PlanResult as PlanResult
-    from .planning.planner import Round as Round
-    from .planning.planner import plan as plan
-    from .planning.planner import settings_for as settings_for
-    from .planning.verify import CertifyBudget as CertifyBudget
-    from .planning.verify import VerifyReport as VerifyReport
-    from .planning.verify import verify_document as verify_document
-    from .planning.verify import verify_plan as verify_plan
+    from .planning import PlannerSettings as PlannerSettings
+    from .planning import PlanResult as PlanResult
+    from .planning import Round as Round
+    from .planning import plan as plan
+    from .planning import settings_for as settings_for
+    from .problem import Falsifier as Falsifier
+    from .problem import FalsifyResult as FalsifyResult
+    from .problem import FalsifySettings as FalsifySettings
     from .stl.compile import compile_formula as compile_formula
     from .stl.compile import signal_table as signal_table
     from .stl.evaluate import robustness as robustness
 
 
+@_cache
+def _surface() -> tuple[dict[str, str], tuple[str, ...]]:
+    """(name -> module of every import under ``TYPE_CHECKING``, every public name), read
+    from this file: the surface is written once."""
+    tree = _ast.parse(_Path(__file__).read_text(encoding="utf-8"))
+    lazy: dict[str, str] = {}
+    eager: list[str] = []
+    for node in tree.body:
+        if isinstance(node, _ast.If) and isinstance(node.test, _ast.Name) and (
+                node.test.id == "TYPE_CHECKING"):
+            for item in node.body:
+                if isinstance(item, _ast.ImportFrom):
+                    lazy.update({a.name: f"{__name__}.{item.module}" for a in item.names})
+        elif isinstance(node, _ast.ImportFrom) and node.level:
+            eager += [a.name for a in node.names if a.asname == a.name]
+    return lazy, tuple(sorted({*eager, *lazy, "__version__"}))
+
+
 def __getattr__(name: str) -> Any:
-    if name in _LAZY:
+    if name == "__all__":
+        return list(_surface()[1])
+    module = _surface()[0].get(name)
+    if module is not None:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        return getattr(importlib.import_module(module), name)
     raise AttributeError(f"module 'stlcg_cli' has no attribute {name!r}")
 
 
-__all__ = [
-    "Certifier",
-    "CertifyBudget",
-    "CertifyResult",
-    "Falsifier",
-    "FalsifyReport",
-    "FalsifyResult",
-    "FalsifySettings",
-    "LoadedPlan",
-    "Mission",
-    "Model",
-    "PlanResult",
-    "PlanStatus",
-    "PlannerSettings",
-    "Round",
-    "SpecError",
-    "Verdict",
-    "VerifyReport",
-    "__version__",
-    "certify_document",
-    "certify_plan",
-    "chi_from_values",
-    "compile_formula",
-    "design_space",
-    "exogenous_space",
-    "falsify_document",
-    "falsify_plan",
-    "format_formula",
-    "future_horizon",
-    "get_model",
-    "initial_theta",
-    "load_mission",
-    "load_plan",
-    "model_ids",
-    "parse_expression",
-    "parse_formula",
-    "parse_mission",
-    "past_horizon",
-    "plan",
-    "plan_document",
-    "robustness",
-    "robustness_fn",
-    "rollout_fn",
-    "settings_for",
-    "signal_names",
-    "signal_table",
-    "simulate",
-    "smoothing_error_bound",
-    "theta_arrays",
-    "verify_document",
-    "verify_plan",
-    "write_plan",
-]
+def __dir__() -> list[str]:
+    return [*globals(), *_surface()[1]]

@@ -7,7 +7,6 @@ each other.
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from collections.abc import Callable, Iterator
@@ -15,8 +14,9 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import SpecError
+from ..errors import SpecError, printable
 from ..io import read_text_file
+from ..mission.chifile import read_chi_file as read_chi_file
 
 if TYPE_CHECKING:
     from ..stl import ast
@@ -44,7 +44,7 @@ def warn_traps(formula: ast.Formula, text: str | None, source: str | None) -> No
     from ..stl.traps import formula_warnings
 
     for warning in formula_warnings(formula, text=text, source=source):
-        print(f"warning: {warning}", file=sys.stderr)
+        print(f"warning: {printable(str(warning))}", file=sys.stderr)
 
 
 # -- --chi options ----------------------------------------------------------------------------
@@ -63,56 +63,6 @@ def parse_assignments(items: list[str]) -> dict[str, float]:
         if not math.isfinite(out[name.strip()]):
             raise SpecError(f"--chi {item!r}: the value must be finite")
     return out
-
-
-class _NonFiniteError(Exception):
-    def __init__(self, literal: str) -> None:
-        self.literal = literal
-
-
-def _refuse_constant(literal: str) -> float:
-    raise _NonFiniteError(literal)
-
-
-def _finite_float(literal: str) -> float:
-    value = float(literal)
-    if not math.isfinite(value):  # 1e999
-        raise _NonFiniteError(literal)
-    return value
-
-
-def _non_finite_error(path: Path, text: str, literal: str) -> SpecError:
-    """A located error for the first NaN, Infinity or overflowing number in a chi file."""
-    import re
-
-    from ..limits import clip_quote
-
-    found = re.search(r"(?<![\w.\"])" + re.escape(literal) + r"(?![\w.\"])", text)
-    start = found.start() if found else 0
-    line = text.count("\n", 0, start) + 1
-    column = start - (text.rfind("\n", 0, start) + 1) + 1
-    return SpecError(f"{clip_quote(literal)} is not a finite number; chi values must be finite",
-                     text=text, line=line, column=column, source=str(path))
-
-
-def read_chi_file(path: Path) -> list[dict[str, object]]:
-    """A JSON list of objects mapping exogenous names to values (finite numbers only:
-    NaN, Infinity and overflowing numbers such as 1e999 are located errors)."""
-    text = read_text_file(path, "chi file")
-    try:
-        data = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
-    except json.JSONDecodeError as err:
-        raise SpecError(f"{path}:{err.lineno}:{err.colno}: not valid JSON: {err.msg}") from None
-    except _NonFiniteError as bad:
-        raise _non_finite_error(path, text, bad.literal) from None
-    if not isinstance(data, list) or not all(isinstance(d, dict) for d in data) or not data:
-        raise SpecError(f"{path}: expected a non-empty JSON list of objects such as "
-                        '[{"px": 11.0, "vy": -0.5}]')
-    from ..limits import CHI_ROWS
-
-    if len(data) > CHI_ROWS:
-        raise SpecError(f"{path}: {len(data):,} chi, above the limit of {CHI_ROWS:,}")
-    return data
 
 
 # -- progress on stderr -----------------------------------------------------------------------
@@ -200,7 +150,8 @@ def constraint_lines(constraints: dict[str, Any]) -> list[str]:
         verdict = "holds" if c["satisfied"] else "VIOLATED"
         chi = ", ".join(f"{k}={v:.6g}" for k, v in list(c["chi"].items())[:6])
         at = f" at {chi}" if chi else ""
-        lines.append(f"  constraint {name} ({c['expr']}): worst margin {shown} ({verdict}), "
+        expr = printable(c["expr"], lines=False)
+        lines.append(f"  constraint {name} ({expr}): worst margin {shown} ({verdict}), "
                      f"t = {c['time']:g} s{at}")
     return lines
 

@@ -36,7 +36,8 @@ def certify(
     Exit 0 certified (spec lower bound > 0 and every constraint margin's >= 0), 1 violated (a
     counterexample), 4 inconclusive.
     """
-    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file)) as rep:
+    with reporting("certify", junit, github, as_json=as_json, subject=str(plan_file),
+                   outputs={"--output": output}) as rep:
         _certify(rep, plan_file, max_boxes, tolerance, time_limit, seed, output, as_json, quiet)
 
 
@@ -44,30 +45,28 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
              time_limit: float, seed: int, output: Path | None, as_json: bool,
              quiet: bool) -> None:
     """The body of `certify`, reporting its cases to ``rep``."""
-    from ..certify.report import certify_document
-    from ..certify.search import certify_plan, check_budget
-    from ..errors import SpecError
+    from ..certify import certify_document, certify_plan, check_budget
+    from ..limits import check_seed
 
     check_budget(max_boxes, tolerance, time_limit)
-    if seed < 0:
-        raise SpecError(f"--seed must be a non-negative integer, got {seed}")
+    check_seed(seed)
     if output is not None:
         from ..io import check_output
 
-        check_output(output, "report", inputs=[plan_file])
-    from .._jax import init_jax
+        check_output(output, "report", inputs=[plan_file], others={"--junit": rep.junit})
+    from ..jaxsetup import init_jax
 
     init_jax(x64=True)
     from ..io import dumps, write_atomic
-    from ..mission.spaces import theta_arrays
-    from ..mission.traps import mission_warnings
-    from ..planning.outcomes import (
+    from ..judging import (
         certify_constraint_outcomes,
         certify_outcomes,
+        load_plan,
         plan_locations,
+        plan_smoothing,
     )
-    from ..planning.planfile import load_plan
-    from ..planning.verify import plan_smoothing
+    from ..mission.spaces import theta_arrays
+    from ..mission.traps import mission_warnings
     from ..reports.outcomes import constraint_case, outcome_cases
     from ._common import box_progress, certify_summary_lines
 
@@ -97,5 +96,8 @@ def _certify(rep: Reporter, plan_file: Path, max_boxes: int, tolerance: float,
     else:
         print("\n".join(certify_summary_lines(report)))
         if output is not None:
-            print(f"  report written to {output}", file=sys.stderr)
+            from ..errors import printable
+
+            print(f"  report written to {printable(str(output), lines=False)}",
+                  file=sys.stderr)
     raise exit_with(result.verdict)

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 from typing import Any
 
@@ -25,15 +24,13 @@ def _pyplot() -> Any:
 
 
 def _save(fig: Any, path: Path) -> None:
-    """Save atomically: a temporary PNG beside the target, then a rename."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent or ".")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Save atomically with ``io.write_atomic`` (a temporary file beside the target, then a
+    rename; never over a device or FIFO)."""
+    from ..io import write_atomic
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    write_atomic(path, buffer.getvalue())
 
 
 def plot_plan(plan_path: str | Path, output: str | Path) -> None:
@@ -42,20 +39,20 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
     import jax
     import jax.numpy as jnp
 
+    from ..judging import load_plan
     from ..mission.simulate import formula_fn, rollout_fn, table_names
     from ..mission.spaces import exogenous_space
-    from ..planning.planfile import load_plan
 
     plt = _pyplot()
     loaded = load_plan(plan_path)
     mission = loaded.mission
     space = exogenous_space(mission)
-    worst = np.array([loaded.document["worst_case"]["chi"][n] for n in space.names])
     theta = {k: jnp.asarray(v) for k, v in loaded.theta.items()}
     rollout = jax.jit(rollout_fn(mission))
     names = table_names(mission)
-    runs = {"nominal": rollout(theta, jnp.asarray(space.nominal)),
-            "worst case": rollout(theta, jnp.asarray(worst))}
+    runs = {"nominal": rollout(theta, jnp.asarray(space.nominal))}
+    if loaded.worst_chi is not None:  # a plan file written by hand may have none
+        runs["worst case"] = rollout(theta, jnp.asarray(loaded.worst_chi))
     formulas = dict(mission.formulas) or {"spec": mission.spec}
     traces = {label: {n: np.asarray(jax.jit(formula_fn(mission, f, at="all"))(r.table))
                       for n, f in formulas.items()} for label, r in runs.items()}
@@ -148,29 +145,41 @@ def _plot_fleet(plt: Any, mission: Any, names: list[str], runs: dict[str, Any],
 
 def plot_bench(folder: str | Path, output: str | Path) -> None:
     """Per mission, the paper's two panels: worst-case robustness and planning time per method."""
-    from ..bench.trials import read_rows
+    from ..bench.trials import group_rows, mission_labels, read_rows
+    from ..limits import PLOT_METHODS, PLOT_MISSIONS
 
-    plt = _pyplot()
-    rows = read_rows(Path(folder) / "results.jsonl")
+    rows = read_rows(Path(folder) / "results.jsonl")  # each row checked
     if not rows:
         raise SpecError(f"{folder} holds no benchmark rows (results.jsonl)")
-    missions = list(dict.fromkeys(r["mission"] for r in rows))
-    fig, axes = plt.subplots(len(missions), 2, figsize=(10, 3.8 * len(missions)), squeeze=False)
+    labels = mission_labels(rows)
+    by_mission: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    for (key, method), group in group_rows(rows).items():
+        by_mission.setdefault(key, {})[method] = group
+    if len(by_mission) > PLOT_MISSIONS:
+        raise SpecError(f"{folder} holds {len(by_mission):,} missions; a bench figure shows at "
+                        f"most {PLOT_MISSIONS} (the limit PLOT_MISSIONS): plot a folder of "
+                        "fewer missions")
+    widest = max(len(methods) for methods in by_mission.values())
+    if widest > PLOT_METHODS:
+        raise SpecError(f"{folder} holds {widest:,} methods for one mission; a bench figure "
+                        f"shows at most {PLOT_METHODS} (the limit PLOT_METHODS)")
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(by_mission), 2, figsize=(10, 3.8 * len(by_mission)),
+                             squeeze=False)
     rng = np.random.default_rng(0)
-    for i, mission in enumerate(missions):
-        group = [r for r in rows if r["mission"] == mission]
-        methods = list(dict.fromkeys(r["method"] for r in group))
+    for i, (mission, groups) in enumerate(by_mission.items()):
+        methods = list(groups)
         for j, (field, title) in enumerate((("judge_rho", "worst-case robustness (judge)"),
                                             ("wall_s", "planning time (s)"))):
             ax = axes[i][j]
-            data = [[float(r[field]) for r in group if r["method"] == m] for m in methods]
+            data = [[float(r[field]) for r in groups[m]] for m in methods]
             ax.boxplot(data, showfliers=False)
             ax.set_xticks(range(1, len(methods) + 1), methods)
             for k, values in enumerate(data, 1):
                 ax.plot(k + rng.uniform(-0.12, 0.12, len(values)), values, ".", alpha=0.6)
             if field == "judge_rho":
                 ax.axhline(0.0, color="red", linewidth=0.8)
-            ax.set_title(f"{mission}: {title}")
+            ax.set_title(f"{labels[mission]}: {title}")
     fig.tight_layout()
     _save(fig, Path(output))
     plt.close(fig)

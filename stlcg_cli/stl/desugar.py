@@ -112,7 +112,11 @@ def desugar(
     agents: Agents | None = None,
 ) -> ast.Formula:
     """The formula with every region test and quantifier expanded, and (in a fleet mission)
-    every agent reference made a qualified name (see the module docstring)."""
+    every agent reference made a qualified name (see the module docstring).
+
+    Each outermost quantifier's expansion is counted first, without building it: more than
+    ``limits.EXPANSION_NODES`` nodes in all is a located error before any is made.
+    """
     return _flatten(_Expander(regions, groups, error, agents or {}).formula(node, {}, ()))
 
 
@@ -136,6 +140,9 @@ class _Expander:
         self.rewriter = ExpressionRewriter(agents, error)
         #: Every agent's own quantities: a region over any of them is tested per agent.
         self.local_names = {n for a in agents.values() for n in a.local_names}
+        self.counted = False  # inside a quantifier whose expansion was counted
+        self.spent = 0  # nodes the counted expansions produce
+        self.sizes: dict[int | str, int] = {}  # tree sizes: leaves by id, regions by name
 
     def formula(self, node: object, env: Mapping[str, GroupItem], scope: Scope
                 ) -> ast.Formula:
@@ -266,6 +273,71 @@ class _Expander:
     # ------------------------------------------------------------------ quantifiers
     def quantifier(self, node: ast.Quantifier, env: Mapping[str, GroupItem], scope: Scope
                    ) -> ast.Formula:
+        if self.counted:
+            return self.expand(node, env, scope)
+        self.count(node, env, scope, node)
+        self.counted = True
+        try:
+            return self.expand(node, env, scope)
+        finally:
+            self.counted = False
+
+    def expand(self, node: ast.Quantifier, env: Mapping[str, GroupItem], scope: Scope
+               ) -> ast.Formula:
+        bindings = self.bindings(node, env, scope)
+        if not bindings:  # no choice of distinct items: forall is true, exists false
+            return ast.Constant(node.universal, node.span)
+        parts = [self.formula(node.body, bound, inner) for bound, inner in bindings]
+        if len(parts) == 1:
+            return parts[0]
+        cls = ast.And if node.universal else ast.Or
+        return cls(tuple(parts), node.span)
+
+    def count(self, node: object, env: Mapping[str, GroupItem], scope: Scope,
+              top: ast.Quantifier) -> None:
+        """Add the nodes that expanding ``node`` under ``env`` makes to ``spent``, with a
+        located error as soon as they pass EXPANSION_NODES (so the work is bounded too)."""
+        from ..limits import tree_size
+
+        if isinstance(node, ast.Quantifier):
+            bindings = self.bindings(node, env, scope)
+            self.spend(int(len(bindings) != 1), top)
+            for bound, inner in bindings:
+                self.count(node.body, bound, inner, top)
+        elif isinstance(node, ast.RegionTest):
+            item = env.get(node.region, node.region)
+            key = f"region:{node.inside}:{item}" if isinstance(item, str) else ""
+            if key not in self.sizes:  # built once per region: the predicate's size
+                self.sizes[key] = tree_size(self.region_test(node, env, scope))
+            self.spend(self.sizes[key], top)
+        elif isinstance(node, (ast.Predicate, ast.Constant, ast.FormulaRef)):
+            if id(node) not in self.sizes:
+                self.sizes[id(node)] = tree_size(node)
+            self.spend(self.sizes[id(node)], top)
+        else:
+            self.spend(1, top)
+            for f in dataclasses.fields(node):  # type: ignore[arg-type]
+                value = getattr(node, f.name)
+                for child in value if isinstance(value, tuple) else (value,):
+                    if isinstance(child, (*ast.FORMULA_TYPES, *ast.SURFACE_TYPES)):
+                        self.count(child, env, scope, top)
+
+    def spend(self, nodes: int, top: ast.Quantifier) -> None:
+        from ..limits import EXPANSION_NODES
+
+        self.spent += nodes
+        if self.spent > EXPANSION_NODES:
+            raise self.error(
+                f"the quantifiers here expand to more than {EXPANSION_NODES:,} nodes (the "
+                "limit EXPANSION_NODES): each item of a list makes a copy of the body, so "
+                "nested quantifiers multiply; quantify over fewer items or fewer levels",
+                top.span,
+            )
+
+    def bindings(self, node: ast.Quantifier, env: Mapping[str, GroupItem], scope: Scope
+                 ) -> list[tuple[Mapping[str, GroupItem], Scope]]:
+        """The environments (and agent scopes) in which the quantifier's body is expanded,
+        one per item or choice of items; none where distinct items cannot be chosen."""
         for name in node.binders:
             clash = ("a region" if name in self.regions else "a group" if name in self.groups
                      else "an agent" if name in self.agents
@@ -285,7 +357,7 @@ class _Expander:
             # short to give one makes forall true and exists false
             bindings = list(itertools.combinations(items, len(node.binders)))
             if not bindings:
-                return ast.Constant(node.universal, node.span)
+                return []
         elif len(node.binders) == 1:
             bindings = [(item,) for item in items]
         else:
@@ -305,16 +377,13 @@ class _Expander:
                         node.binder_span,
                     )
                 bindings.append(item)
-        parts: list[ast.Formula] = []
+        out: list[tuple[Mapping[str, GroupItem], Scope]] = []
         for values in bindings:
             bound = dict(env)
             bound.update(zip(node.binders, values))
             agents = tuple(v for v in values if isinstance(v, str) and v in self.agents)
-            parts.append(self.formula(node.body, bound, agents or scope))
-        if len(parts) == 1:
-            return parts[0]
-        cls = ast.And if node.universal else ast.Or
-        return cls(tuple(parts), node.span)
+            out.append((bound, agents or scope))
+        return out
 
     def domain(self, node: ast.Domain, env: Mapping[str, GroupItem]) -> tuple[GroupItem, ...]:
         """The items of a list."""

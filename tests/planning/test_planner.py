@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from stlcg_cli.mission.loader import parse_mission
-from stlcg_cli.planning.falsify import Falsifier, FalsifySettings
-from stlcg_cli.planning.planner import plan, settings_for
-from stlcg_cli.planning.problem import corners, latin_hypercube, make_problem
+from stlcg_cli.planning import plan, settings_for
+from stlcg_cli.problem import Falsifier, FalsifySettings, corners, latin_hypercube, make_problem
 from tests.helpers import SMALL
 
 # A kinematic point must end (and stay) within 0.3 of (1, 0) from any start in a box of
@@ -128,7 +127,7 @@ def test_settings_precedence_and_validation(mission):
 
 def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list[float]):
     """A stand-in compiled optimiser: at each step scale, (start loss, best loss)."""
-    from stlcg_cli.planning.optimize import ThetaResult
+    from stlcg_cli.problem import ThetaResult
 
     def stepped(theta, examples, mask, step):
         scale = round(float(step), 6)
@@ -141,13 +140,13 @@ def _stepped_fake(losses_by_scale: dict[float, tuple[float, float]], calls: list
 
 @pytest.fixture
 def one_core(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as ahead_mod
 
-    monkeypatch.setattr(planner_mod, "spare_core", lambda: False)
+    monkeypatch.setattr(ahead_mod, "spare_core", lambda: False)
 
 
 def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
-    from stlcg_cli.planning.planner import RETRY_STEPS, optimise_round
+    from stlcg_cli.planning import RETRY_STEPS, optimise_round
 
     calls: list[float] = []
     # the full step never beats the start (0.09), a fifth of it does
@@ -159,7 +158,7 @@ def test_a_round_that_ends_where_it_began_retries_at_smaller_steps(one_core):
 
 
 def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss(one_core):
-    from stlcg_cli.planning.planner import optimise_round
+    from stlcg_cli.planning import optimise_round
 
     calls: list[float] = []
     stepped = _stepped_fake({1.0: (0.09, 0.05)}, calls)
@@ -175,7 +174,7 @@ def test_a_round_that_improved_is_not_retried_and_retries_keep_the_lowest_loss(o
 
 
 def test_work_ahead_on_the_spare_core_changes_nothing(mission, monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     settings = settings_for(mission, {"learning_rate": 0.05, **FAST_ADVERSARY})
     results = []
@@ -189,7 +188,7 @@ def test_work_ahead_on_the_spare_core_changes_nothing(mission, monkeypatch):
 
 
 def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
     for table, best in [({1.0: (0.09, 0.09), 0.2: (0.09, 0.07), 0.04: (0.09, 0.08)}, 0.07),
@@ -202,7 +201,7 @@ def test_the_retry_run_ahead_is_chosen_as_the_serial_one_would_be(monkeypatch):
 
 
 def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypatch):
-    from stlcg_cli.planning import planner as planner_mod
+    from stlcg_cli.planning import _ahead as planner_mod
 
     monkeypatch.setattr(planner_mod, "spare_core", lambda: True)
     for table, expected in [({1.0: (0.09, 0.05), 0.2: (0.09, 0.01)}, [1.0]),
@@ -217,7 +216,7 @@ def test_a_round_run_ahead_without_speculation_retries_only_when_needed(monkeypa
 def test_more_counterexamples_per_round_are_distinct_and_violating():
     import numpy as np
 
-    from stlcg_cli.planning.falsify import FalsifyResult
+    from stlcg_cli.problem import FalsifyResult
 
     result = FalsifyResult(
         chi=np.array([0.0, 0.0]), rho=-1.0, rho_smooth=-1.0, formulas=np.zeros(1),
@@ -237,5 +236,15 @@ def test_counterexamples_per_round_is_a_checked_setting(mission):
     from stlcg_cli.errors import SpecError
 
     assert settings_for(mission, {"counterexamples": 3}).counterexamples == 3
-    with pytest.raises(SpecError, match=r"counterexamples .* must be at least 1"):
+    with pytest.raises(SpecError, match="planner setting counterexamples must be at least 1"):
         settings_for(mission, {"counterexamples": 0})
+
+
+def test_the_typed_choices_are_the_vocabularys():
+    from stlcg_cli.planning import METHODS, Method, Objective, SearchMode
+    from stlcg_cli.problem import OBJECTIVES
+    from stlcg_cli.search import SEARCH_MODES
+
+    assert tuple(m.value for m in Method) == METHODS
+    assert tuple(m.value for m in SearchMode) == SEARCH_MODES
+    assert tuple(m.value for m in Objective) == OBJECTIVES
