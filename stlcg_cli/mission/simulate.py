@@ -15,6 +15,7 @@ import numpy as np
 from jax.typing import DTypeLike
 
 from ..dynamics.base import Step
+from ..dynamics.product import Group
 from ..jaxsetup import put
 from ..lowerings import KeptOnce
 from ..stl import ast
@@ -140,19 +141,8 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
     affine = model.linear is not None and limits is None
     # A fleet of linear agents: the same, agent by agent (``_fleet_rollout``).
     groups = fleet_groups(mission) if mission.agents and affine else None
-    group_constant: GroupMatrices | None = None
-    if groups is not None and not space.param_names:
-        fixed_params = {k: put(v) for k, v in mission.params.items()}
-        group_constant = jax.jit(
-            lambda p: group_matrices(groups, p, dt, jnp.float64))(fixed_params)
-
-    def fleet_matrices(params: dict[str, jax.Array], dtype: DTypeLike) -> GroupMatrices:
-        if groups is None:
-            raise TypeError("not a fleet of linear agents")
-        if group_constant is None:
-            return group_matrices(groups, params, dt, jnp.dtype(dtype))
-        return tuple(tuple(jnp.asarray(np.asarray(m), dtype) for m in mats)  # type: ignore[misc]
-                     for mats in group_constant)
+    fleet_matrices = (None if groups is None
+                      else _fleet_matrices_fn(mission, groups, bool(space.param_names)))
 
     def rollout(theta: Theta, chi: jax.Array) -> Rollout:
         x0, params, w = split_chi(mission, space, chi)
@@ -186,7 +176,7 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
             u = control(x, ref)
             return step(x, u, w_k), (x, u)
 
-        if affine and groups is not None:
+        if groups is not None and fleet_matrices is not None:
             mats = fleet_matrices(params, chi.dtype)
             if tracking:
                 states = fleet_states(groups, mats, x0, refs[0], w, affine_states,
@@ -225,6 +215,27 @@ def rollout_fn(mission: Mission) -> Callable[[Theta, jax.Array], Rollout]:
         return Rollout(states, inputs, table)
 
     return rollout
+
+
+def _fleet_matrices_fn(
+    mission: Mission, groups: tuple[Group, ...], chi_params: bool
+) -> Callable[[dict[str, jax.Array], DTypeLike], GroupMatrices]:
+    """(params, dtype) -> each group of linear agents' matrices; computed once, in one small
+    compiled program, where no parameter is exogenous."""
+    dt = mission.dt
+    group_constant: GroupMatrices | None = None
+    if not chi_params:
+        fixed_params = {k: put(v) for k, v in mission.params.items()}
+        group_constant = jax.jit(
+            lambda p: group_matrices(groups, p, dt, jnp.float64))(fixed_params)
+
+    def fleet_matrices(params: dict[str, jax.Array], dtype: DTypeLike) -> GroupMatrices:
+        if group_constant is None:
+            return group_matrices(groups, params, dt, jnp.dtype(dtype))
+        return tuple(tuple(jnp.asarray(np.asarray(m), dtype) for m in mats)  # type: ignore[misc]
+                     for mats in group_constant)
+
+    return fleet_matrices
 
 
 #: Steps per block of ``affine_states``.

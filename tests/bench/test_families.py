@@ -25,6 +25,10 @@ def boxes(mission) -> dict[str, tuple[tuple[str, float, float], ...]]:
     return {name: region.bounds for name, region in mission.regions.items()}
 
 
+ONE_AGENT = [name for name in FAMILIES if not name.startswith("fleet")]
+HARD = {"arena_x", "arena_y", "speed_x", "speed_y"}
+
+
 @pytest.mark.parametrize("name", list(FAMILIES))
 @pytest.mark.parametrize("seed", [None, 0, 7])
 def test_every_family_generates_a_valid_deterministic_mission(name, seed):
@@ -33,9 +37,31 @@ def test_every_family_generates_a_valid_deterministic_mission(name, seed):
     mission = load_mission_text(text)
     assert mission.name == instance_name(name, seed)
     assert mission.steps == FAMILIES[name].horizon
-    assert set(mission.constraints) == {"arena_x", "arena_y", "speed_x", "speed_y"}
     assert mission.design.kind == "open-loop"
-    assert set(mission.exogenous.initial_state) == {"px", "py"}
+    agents = list(mission.agents) or [None]
+    prefix = [f"{a}." if a else "" for a in agents]
+    assert set(mission.constraints) == {p + c for p in prefix for c in HARD}
+    assert set(mission.exogenous.initial_state) == {p + q for p in prefix for q in ("px", "py")}
+
+
+@pytest.mark.parametrize("size", [1, 2, 8, 32])
+def test_a_fleet_instance_has_its_size_spaced_starts_and_goals(size):
+    import itertools
+    import math
+
+    mission = load_mission_text(generate("fleet-goals", 104, size=size))
+    assert list(mission.agents) == [f"r{i}" for i in range(1, size + 1)]
+    box = mission.exogenous.initial_state
+    starts = [(box[f"{a}.px"].nominal, box[f"{a}.py"].nominal) for a in mission.agents]
+    goals = [mission.regions[f"g{i}"] for i in range(1, size + 1)]
+    assert len(goals) == size
+    for (x1, y1), (x2, y2) in itertools.combinations(starts, 2):
+        assert math.hypot(x1 - x2, y1 - y2) >= 1.0 - 1e-9
+    assert all(1 <= x <= 9 and 1 <= y <= 9 for x, y in starts)
+    apart = mission.formulas["apart"]  # one G (dist >= 0.5) per unordered pair
+    pairs = len(apart.operands) if size > 2 else int(size == 2)
+    assert pairs == size * (size - 1) // 2
+    assert size > 1 or apart.value is True
 
 
 def test_horizon_and_size_shape_the_instance():
@@ -85,6 +111,8 @@ def test_stlpy_starts_are_kept():
     (("narrow-passage", 0, 2), "horizon"),
     (("narrow-passage", 0, 25, 3), "has no size"),
     (("door-puzzle", 0, 25, 5), "key/door pairs"),
+    (("fleet-goals", 0, 20, 33), "agents"),
+    (("fleet-goals", 0, 20, 0), "agents"),
 ])
 def test_bad_parameters_are_refused(args, message):
     with pytest.raises(SpecError, match=message):

@@ -29,6 +29,9 @@ EXPECTED = {
     "turtlebot-loiter.yaml": ("dubins", 300, 300, 3),
     "reach-avoid-2d.yaml": ("double-integrator-2d", 50, 11, 4),
     "regions-demo.yaml": ("single-integrator", 16, 16, 2),
+    "fleet-wall-swap.yaml": ("fleet", 32, 17, 8),
+    "fleet-cover.yaml": ("fleet", 24, 13, 6),
+    "fleet-formation.yaml": ("fleet", 24, 13, 6),
 }
 
 
