@@ -61,6 +61,7 @@ nav:
       - Falsify, verify and certify: how-to/falsify-verify-certify.md
       - Simulate and plot: how-to/simulate-and-plot.md
       - Bench on a Dask cluster: how-to/bench-on-dask.md
+      - Plan a fleet: how-to/plan-a-fleet.md
       - Limits and exit codes: how-to/limits.md
   - Reference:
       - The STL language: reference/stl.md

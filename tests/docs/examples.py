@@ -18,7 +18,7 @@ Every fenced block is an example of one kind, decided by its language and title:
 - ``yaml`` / ``json`` / ``toml`` without a title must parse; a YAML block after
   ``<!-- example: merge-into=FILE -->`` must give a valid mission merged into FILE; a GitHub
   workflow's ``run:`` lines are checked like ``bash``.
-- ``stl``: each line must parse as a formula (regions and groups from the mission named by
+- ``stl``: each line must parse as a formula (regions, groups and agents from the mission named by
   ``<!-- example: mission=FILE -->``).
 - ``lark``: the grammar, included from ``grammars/stl.lark``.
 - ``text`` and ``bibtex``: shown, not run.
@@ -462,13 +462,16 @@ def check_static(block: Block, work: Path) -> None:
 
         regions: dict[str, object] = {}
         groups: dict[str, object] = {}
+        agents: Any = None
         if "mission" in block.directives:
             mission = stlcg_cli.load_mission(work / block.directives["mission"])
             regions, groups = dict(mission.regions), dict(mission.groups)
+            agents = mission.agents or None  # a fleet's agents: r1.px, dist(a, b), ...
         for number, line in enumerate(block.text.splitlines(), block.line + 1):
             if line.split("#", 1)[0].strip():
                 try:
-                    stlcg_cli.parse_formula(line, regions=regions, groups=groups)
+                    stlcg_cli.parse_formula(line, regions=regions, groups=groups,
+                                            agents=agents)
                 except stlcg_cli.SpecError as err:
                     raise AssertionError(f"{block.path}:{number}: {err}") from None
     elif block.language == "lark":
