@@ -15,6 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..stl import ast
 from ..stl.expressions import compile_expression
 from .model import Mission
 
@@ -30,19 +31,32 @@ def constraint_values_fn(mission: Mission, names: list[str]) -> TableFn:
     """table (N, columns) -> (n_constraints, N): each constraint's expression at every step
     (the value its bounds apply to, not the margin).
 
-    ``names`` are the table's column names (``simulate.table_names``).
+    ``names`` are the table's column names (``simulate.table_names``). Constraints on a bare
+    signal (a fleet's ``r1.px`` ... ``r32.px``) are read by one gather, so the program does
+    not grow with their number; the others are computed one by one.
     """
     index = {name: i for i, name in enumerate(names)}
     n = mission.steps + 1
-    exprs = [
-        compile_expression(c.expr, index, text=c.text, source=mission.source)
-        for c in mission.constraints.values()
-    ]
+    cons = list(mission.constraints.values())
+    exprs = [compile_expression(c.expr, index, text=c.text, source=mission.source)
+             for c in cons]
+    signals = [(i, c.expr.name) for i, c in enumerate(cons) if isinstance(c.expr, ast.Name)]
+    bare = [i for i, _ in signals]
+    other = [i for i in range(len(cons)) if i not in set(bare)]
+    columns = np.asarray([index[name] for _, name in signals], dtype=np.int64)
+    # row j of the result is row order[j] of [gathered rows; other rows]
+    order = np.argsort(np.asarray(bare + other, dtype=np.int64), kind="stable")
 
     def values(table: jax.Array) -> jax.Array:
         if not exprs:
             return jnp.zeros((0, n), table.dtype)
-        return jnp.stack([jnp.broadcast_to(f(table), (n,)) for f in exprs])
+        rows = [jnp.broadcast_to(exprs[i](table), (n,)) for i in other]
+        if not bare:
+            return jnp.stack(rows)
+        gathered = jnp.transpose(table[:, columns])
+        if not rows:
+            return gathered
+        return jnp.concatenate([gathered, jnp.stack(rows)])[order]
 
     return values
 
@@ -58,19 +72,19 @@ def constraint_traces_fn(mission: Mission, names: list[str]) -> TableFn:
     steps = np.arange(n)
     windows = np.stack([(steps >= c.first) & (steps <= c.last) for c in cons]) if cons else (
         np.zeros((0, n), bool))
+    has_lo = np.asarray([[c.lo is not None] for c in cons], bool).reshape(-1, 1)
+    has_hi = np.asarray([[c.hi is not None] for c in cons], bool).reshape(-1, 1)
+    lo = np.asarray([[0.0 if c.lo is None else c.lo] for c in cons]).reshape(-1, 1)
+    hi = np.asarray([[0.0 if c.hi is None else c.hi] for c in cons]).reshape(-1, 1)
 
     def traces(table: jax.Array) -> jax.Array:
         if not cons:
             return jnp.zeros((0, n), table.dtype)
-        rows = []
-        for c, value in zip(cons, values_of(table)):
-            sides = []
-            if c.lo is not None:
-                sides.append(value - c.lo)
-            if c.hi is not None:
-                sides.append(c.hi - value)
-            rows.append(sides[0] if len(sides) == 1 else jnp.minimum(*sides))
-        margin = jnp.stack(rows)
+        value = values_of(table)
+        # an open side is +inf, so min() keeps the other: the one-sided margin exactly
+        below = jnp.where(has_lo, value - jnp.asarray(lo, value.dtype), jnp.inf)
+        above = jnp.where(has_hi, jnp.asarray(hi, value.dtype) - value, jnp.inf)
+        margin = jnp.minimum(below, above)
         return jnp.where(jnp.asarray(windows), margin, jnp.inf)
 
     return traces
