@@ -29,7 +29,10 @@ class FalsifySettings:
     """How hard the adversary looks: ``budget`` sampled chi (corners first, then a Latin
     hypercube), ``restarts`` local searches of ``iterations`` steps from the worst of them
     for the spec, and ``constraint_restarts`` (default max(1, restarts // 4)) more for each
-    hard constraint, from the samples where that constraint's margin is lowest."""
+    hard constraint, from the samples where that constraint's margin is lowest. At most
+    ``restarts // constraint_restarts`` constraints (at least one) are searched: with more,
+    those of lowest margin over the samples. Every search evaluates every constraint at
+    every iterate, so each constraint's worst margin is still the lowest over all of them."""
 
     budget: int = 512
     corner_limit: int = 256
@@ -159,9 +162,14 @@ class Falsifier:
         per_constraint = settings.restarts_per_constraint()
         budget = settings.budget
         # which objective each local search follows: restarts for the spec, then
-        # per_constraint for each constraint
+        # per_constraint for each searched constraint: every constraint where there are at
+        # most restarts // per_constraint of them (in file order), else that many, those
+        # with the lowest margin over the samples (a fleet's per-agent constraints would
+        # otherwise multiply the searches by the number of agents)
+        searched = min(n_c, max(1, restarts // per_constraint))
+        chosen = searched < n_c
         goal = np.concatenate([np.zeros(restarts, int),
-                               np.repeat(np.arange(1, n_c + 1), per_constraint)])
+                               np.repeat(np.arange(1, searched + 1), per_constraint)])
         self._starts = len(goal)
         goal_j = put(goal)
 
@@ -172,7 +180,8 @@ class Falsifier:
         lower_row, width_row, wide_row = (put(lower_np[None]), put(width_np[None]),
                                           put((width_np > 0)[None]))
 
-        def local(theta: Theta, starts: jax.Array) -> tuple[jax.Array, jax.Array]:
+        def local(theta: Theta, starts: jax.Array, goal_j: jax.Array
+                  ) -> tuple[jax.Array, jax.Array]:
             z0 = jnp.where(wide_row, (starts - lower_row) / jnp.where(wide_row, width_row, 1.0),
                            0.0)
             state = optimizer.init(z0)
@@ -204,10 +213,15 @@ class Falsifier:
             order = jnp.argsort(nan_low(v), axis=0)  # lowest first (NaN first), per objective
             rank = jnp.concatenate([
                 jnp.minimum(jnp.arange(restarts), budget - 1),
-                jnp.tile(jnp.minimum(jnp.arange(per_constraint), budget - 1), n_c),
+                jnp.tile(jnp.minimum(jnp.arange(per_constraint), budget - 1), searched),
             ]).astype(int)
-            picks = order[rank, goal_j]
-            local_chi, local_v = local(theta, cands[picks])
+            goal = goal_j
+            if chosen:  # the constraints with the lowest sampled margins, lowest first
+                lowest = 1 + jnp.argsort(jnp.min(nan_low(v[:, 1:]), axis=0))[:searched]
+                goal = jnp.concatenate([goal_j[:restarts],
+                                        jnp.repeat(lowest, per_constraint)])
+            picks = order[rank, goal]
+            local_chi, local_v = local(theta, cands[picks], goal)
             # per objective: the lowest over the samples and every local search
             all_v = jnp.concatenate([v, local_v], axis=0)  # (B + S, 1 + n_c)
             all_chi = jnp.concatenate(

@@ -95,6 +95,24 @@ def test_the_falsifier_finds_the_constraint_violation(free_plan, constrained):
     assert np.array_equal(found.violating_chi(), found.constraint_chis[0])
 
 
+def test_with_many_constraints_the_lowest_are_searched_and_every_one_is_reported(free_plan):
+    # eight constraints, restarts 4 with one search each: four are searched (those of lowest
+    # sampled margin, the arena among them); the others still get their worst margin
+    loose = "".join(f"  loose{i}: {{expr: px, bounds: [null, {10 + i}]}}\n" for i in range(7))
+    mission = parse_mission(CONSTRAINED + loose, "many.yaml")
+    problem = make_problem(mission, 200.0)
+    theta = {k: jnp.asarray(v) for k, v in free_plan.theta.items()}
+    falsifier = Falsifier(problem, FalsifySettings(budget=64, restarts=4, iterations=20,
+                                                   constraint_restarts=1))
+    found = falsifier(theta, np.random.default_rng(3))
+    assert falsifier._starts == 4 + 4
+    u = np.asarray(free_plan.theta["u"])[:, 0]
+    top = (0.05 + 0.25 * np.concatenate([[0.0], np.cumsum(u)])).max()
+    expected = [0.95 - top] + [10 + i - top for i in range(7)]
+    np.testing.assert_allclose(found.constraint_margins, expected, atol=1e-9)
+    assert not found.constraints_hold and found.constraint_names[0] == "arena"
+
+
 def test_constraint_margins_match_numpy_exact_and_smooth():
     text = FREE + ("constraints:\n  band: {expr: 'px + 2 * py', bounds: [-0.1, 0.4], "
                    "window: [0.5, 1.5]}\n  low: {expr: 'abs(vx)', bounds: [null, 0.3]}\n")
