@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
@@ -137,7 +138,7 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
     lowering's compilation too)."""
     directory = lowerings_dir()
     if identity is None or directory is None or not _serialisable():
-        return jitted.lower(*args).compile()
+        return lower(jitted, args).compile()
     import jax
     from jax import export
 
@@ -145,18 +146,33 @@ def compile_kept(jitted: Any, args: tuple[Any, ...], identity: str | None,
     exported = _read_kept(path)
     if exported is not None:
         try:
-            return jax.jit(exported.call,
-                           compiler_options=compiler_options).lower(*args).compile()
+            return lower(jax.jit(exported.call, compiler_options=compiler_options),
+                         args).compile()
         except Exception:  # a program that does not lower or compile: never kept again
             _drop(path)
-    exported = export.export(jitted)(*args)
+    with _TRACING:
+        exported = export.export(jitted)(*args)
     try:  # a cache: a folder that cannot be written only costs the next process a trace
         path.parent.mkdir(parents=True, exist_ok=True)
         payload = exported.serialize()
         write_atomic(path, _MAGIC + hashlib.sha256(payload).digest() + payload)
     except (OSError, ValueError):  # ValueError: a SpecError, the path is not a file
         pass
-    return jax.jit(exported.call, compiler_options=compiler_options).lower(*args).compile()
+    return lower(jax.jit(exported.call, compiler_options=compiler_options), args).compile()
+
+
+#: Held while a program is traced and lowered. The planner lowers two programs at once on
+#: two threads (the optimiser here, the adversary on the spare core), and JAX's tracing of
+#: the functions both programs share is not safe across threads: a cold fleet plan once
+#: failed with JAX's StoreException ("Store occupied"). Tracing holds the GIL anyway, so
+#: serialising it costs nothing; XLA's compile runs outside the lock, side by side.
+_TRACING = threading.RLock()
+
+
+def lower(jitted: Any, args: tuple[Any, ...]) -> Any:
+    """``jitted.lower(*args)``, one trace at a time in the process."""
+    with _TRACING:
+        return jitted.lower(*args)
 
 
 def _read_kept(path: Path) -> Any:

@@ -3,11 +3,14 @@ score, the compiled ``MultiStart`` program and the drawing of its starting desig
 
 from __future__ import annotations
 
+from typing import Any
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ..jaxsetup import loop_options
+from ..lowerings import lower
 from ..mission.spaces import DesignSpace, Theta
 from ..problem import Problem, ThetaChiFn, combine_examples, projected_adam
 from ._settings import DRAWN_KINDS, NEAR, ExamplesFn, LossAtFn, SearchSettings
@@ -77,10 +80,14 @@ class MultiStart:
             return final, worst(final, examples, mask)
 
         self._program = jax.jit(program, compiler_options=loop_options())
+        self._compiled: Any = None
 
     def __call__(self, starts: Theta, examples: jax.Array, mask: jax.Array,
                  ks: jax.Array) -> tuple[Theta, np.ndarray]:
-        final, scores = self._program(starts, examples, mask, ks)
+        args = (starts, examples, mask, ks)
+        if self._compiled is None:  # traced under the process's tracing lock
+            self._compiled = lower(self._program, args).compile()
+        final, scores = self._compiled(*args)
         return final, np.asarray(scores)
 
 
