@@ -9,8 +9,8 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
+from tests.fleet_missions import fleet_text
 from tests.helpers import run_cli as run
-from tests.mission.test_fleet import fleet_text
 
 FAST = "planner: {adversary_iterations: 20, inner_iterations: 200}\n"
 
