@@ -83,6 +83,10 @@ class SearchReport:
         best = self.best
         if not self.ran and self.mip is None:
             return f"search ({self.mode}): {self.reason}"
+        if self.mode == "auto" and self.winner == 0:
+            return (f"search ({self.mode}): no start of {len(self.scores)} beat the initial "
+                    f"design's local optimum ({best.rho:.6g} on {self.examples} examples), so "
+                    f"the planner starts from the initial design; {self.seconds:.1f} s")
         return (f"search ({self.mode}): start {best.index} ({best.kind}) won with exact "
                 f"robustness {best.rho:.6g} on {self.examples} examples, of {len(self.scores)} "
                 f"starts (the initial design's local optimum: {self.scores[0].rho:.6g}); "

@@ -179,6 +179,14 @@ def search_start(
               f"robustness {local_nominal:.6g})")
     if settings.mode == "always":
         reason = f"always (that local optimum's nominal robustness: {local_nominal:.6g})"
+    elif winner == 0:
+        # No start beat the local optimum, which was fitted to the nominal chi alone: the
+        # search leaves the run as it found it, from the initial design on every example
+        # (from that optimum, a 16-agent fleet's rounds stalled at -0.048, while from the
+        # initial design they were robust in 3 rounds).
+        return Start(theta0, None, report(ran, f"{reason}; no start beat that local optimum, "
+                                          "so the planner starts from the initial design",
+                                          scores, winner, mip_report, bound))
     return Start(thetas[winner], results[winner],
                  report(ran, reason, scores, winner, mip_report, bound))
 

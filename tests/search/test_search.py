@@ -163,9 +163,11 @@ def test_the_batch_matches_single_runs_and_exact_scores(moat):
         np.testing.assert_allclose(np.asarray(final["u"][i]), np.asarray(theta["u"]),
                                    rtol=1e-9, atol=1e-10)
         assert scores[i] == pytest.approx(exact_worst(problem, theta, chis), abs=1e-12)
-    # other smoothing stages reuse the same compiled program
-    batch({k: jnp.asarray(v) for k, v in drawn.items()}, examples, mask, ks * 2.0)
-    assert batch._program._cache_size() == 1
+    # other smoothing stages reuse the same compiled program (compiled once, ahead of time)
+    compiled = batch._compiled
+    again, _ = batch({k: jnp.asarray(v) for k, v in drawn.items()}, examples, mask, ks * 2.0)
+    assert batch._compiled is compiled and batch._program._cache_size() == 0
+    assert not np.array_equal(np.asarray(again["u"]), np.asarray(final["u"]))
 
 
 def test_loss_at_the_mission_k_is_the_planner_loss(moat):
@@ -266,3 +268,24 @@ def test_one_start_without_continuation_scores_the_local_optimum_only(moat):
     local = optimizer(theta0, examples.at[0].set(jnp.zeros(2)), jnp.asarray([True, False]))
     want = exact_worst(problem, local.theta, np.asarray(examples))
     assert start.report.scores[0].rho == pytest.approx(want, abs=1e-12)
+
+
+def test_in_auto_a_search_that_beats_no_start_leaves_the_initial_design(moat):
+    # the moat's local optimum for the nominal chi violates the spec, so auto searches; with
+    # one start and no MIP seed nothing can beat that optimum, and the planner goes on from
+    # the initial design (as without a search), not from an optimum fitted to one chi
+    problem = make_problem(moat, 50.0)
+    stepped = make_theta_optimizer(problem, iterations=50, learning_rate=0.05)
+
+    def optimizer(theta, examples, mask):
+        return stepped(theta, examples, mask, jnp.asarray(1.0))
+
+    theta0 = initial_theta(moat, jnp.float64)
+    examples = jnp.asarray([[0.0, 0.0], [0.03, 0.0]])
+    mask = jnp.asarray([True, True])
+    settings = SearchSettings(mode="auto", starts=1, continuation=False, mip_seed="off",
+                              smoothing=50.0, iterations=50)
+    start = search_mod.search_start(problem, settings, theta0, examples, mask, optimizer, 0)
+    assert start.report.gate_rho < 0 and start.report.winner == 0
+    assert start.theta is theta0 and start.result is None
+    assert "the planner starts from the initial design" in start.report.summary()
