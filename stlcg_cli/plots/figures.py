@@ -95,14 +95,7 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
         ax.legend()
     ax = fig.add_subplot(1, panels, index)
     index += 1
-    for label, per_formula in traces.items():
-        for n, values in per_formula.items():
-            ax.plot(time, np.clip(values, -1e6, 1e6), color=colours[label],
-                    linestyle="-" if label == "nominal" else "--", label=f"{n} ({label})")
-    ax.axhline(0.0, color="black", linewidth=0.8)
-    ax.set_xlabel("t (s)"), ax.set_ylabel("robustness from t")
-    ax.set_title("robustness of each formula")
-    ax.legend(fontsize=7)
+    _draw_robustness(ax, time, traces, colours)
     if has_rv:
         ax = fig.add_subplot(1, panels, index)
         for label, r in runs.items():
@@ -115,6 +108,19 @@ def plot_plan(plan_path: str | Path, output: str | Path) -> None:
         ax.legend()
     _save(fig, Path(output))
     plt.close(fig)
+
+
+def _draw_robustness(ax: Any, time: np.ndarray, traces: dict[str, dict[str, np.ndarray]],
+                     colours: dict[str, str]) -> None:
+    """Each formula's robustness from every t, nominal solid and worst case dashed."""
+    for label, per_formula in traces.items():
+        for n, values in per_formula.items():
+            ax.plot(time, np.clip(values, -1e6, 1e6), color=colours[label],
+                    linestyle="-" if label == "nominal" else "--", label=f"{n} ({label})")
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.set_xlabel("t (s)"), ax.set_ylabel("robustness from t")
+    ax.set_title("robustness of each formula")
+    ax.legend(fontsize=7)
 
 
 def _plot_fleet(plt: Any, mission: Any, names: list[str], runs: dict[str, Any],
@@ -131,14 +137,7 @@ def _plot_fleet(plt: Any, mission: Any, names: list[str], runs: dict[str, Any],
     ax = fig.add_subplot(1, panels, panels)
     time = np.arange(mission.steps + 1) * mission.dt
     colours = {"nominal": "tab:blue", "worst case": "tab:red"}
-    for label, per_formula in traces.items():
-        for n, values in per_formula.items():
-            ax.plot(time, np.clip(values, -1e6, 1e6), color=colours[label],
-                    linestyle="-" if label == "nominal" else "--", label=f"{n} ({label})")
-    ax.axhline(0.0, color="black", linewidth=0.8)
-    ax.set_xlabel("t (s)"), ax.set_ylabel("robustness from t")
-    ax.set_title("robustness of each formula")
-    ax.legend(fontsize=7)
+    _draw_robustness(ax, time, traces, colours)
     _save(fig, output)
     plt.close(fig)
 
