@@ -42,7 +42,7 @@ def constraint_values_fn(mission: Mission, names: list[str]) -> TableFn:
              for c in cons]
     signals = [(i, c.expr.name) for i, c in enumerate(cons) if isinstance(c.expr, ast.Name)]
     bare = [i for i, _ in signals]
-    other = [i for i in range(len(cons)) if i not in set(bare)]
+    other = sorted(set(range(len(cons))) - set(bare))
     columns = np.asarray([index[name] for _, name in signals], dtype=np.int64)
     # row j of the result is row order[j] of [gathered rows; other rows]
     order = np.argsort(np.asarray(bare + other, dtype=np.int64), kind="stable")
