@@ -251,7 +251,9 @@ def test_search_settings_from_mission_and_validation():
             parse_mission(text, "bad.yaml")
 
 
-def test_one_start_without_continuation_scores_the_local_optimum_only(moat):
+def one_start_search(moat, mode: str):
+    """search_start on the moat with one start, no continuation and no MIP seed: the local
+    optimum is the only candidate. (problem, optimizer, theta0, examples, Start)."""
     problem = make_problem(moat, 50.0)
     stepped = make_theta_optimizer(problem, iterations=50, learning_rate=0.05)
 
@@ -261,9 +263,14 @@ def test_one_start_without_continuation_scores_the_local_optimum_only(moat):
     theta0 = initial_theta(moat, jnp.float64)
     examples = jnp.asarray([[0.0, 0.0], [0.03, 0.0]])
     mask = jnp.asarray([True, True])
-    settings = SearchSettings(mode="always", starts=1, continuation=False, mip_seed="off",
+    settings = SearchSettings(mode=mode, starts=1, continuation=False, mip_seed="off",
                               smoothing=50.0, iterations=50)
     start = search_mod.search_start(problem, settings, theta0, examples, mask, optimizer, 0)
+    return problem, optimizer, theta0, examples, start
+
+
+def test_one_start_without_continuation_scores_the_local_optimum_only(moat):
+    problem, optimizer, theta0, examples, start = one_start_search(moat, "always")
     assert [s.kind for s in start.report.scores] == ["local"] and not start.report.ran
     local = optimizer(theta0, examples.at[0].set(jnp.zeros(2)), jnp.asarray([True, False]))
     want = exact_worst(problem, local.theta, np.asarray(examples))
@@ -274,18 +281,7 @@ def test_in_auto_a_search_that_beats_no_start_leaves_the_initial_design(moat):
     # the moat's local optimum for the nominal chi violates the spec, so auto searches; with
     # one start and no MIP seed nothing can beat that optimum, and the planner goes on from
     # the initial design (as without a search), not from an optimum fitted to one chi
-    problem = make_problem(moat, 50.0)
-    stepped = make_theta_optimizer(problem, iterations=50, learning_rate=0.05)
-
-    def optimizer(theta, examples, mask):
-        return stepped(theta, examples, mask, jnp.asarray(1.0))
-
-    theta0 = initial_theta(moat, jnp.float64)
-    examples = jnp.asarray([[0.0, 0.0], [0.03, 0.0]])
-    mask = jnp.asarray([True, True])
-    settings = SearchSettings(mode="auto", starts=1, continuation=False, mip_seed="off",
-                              smoothing=50.0, iterations=50)
-    start = search_mod.search_start(problem, settings, theta0, examples, mask, optimizer, 0)
+    _, _, theta0, _, start = one_start_search(moat, "auto")
     assert start.report.gate_rho < 0 and start.report.winner == 0
     assert start.theta is theta0 and start.result is None
     assert "the planner starts from the initial design" in start.report.summary()
