@@ -137,6 +137,7 @@ def solve_mip(
     relax: bool = False,
     effort: bool = True,
     interrupt: Callable[[float, float], bool] | None = None,
+    cpu_limit: float | None = None,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
@@ -145,7 +146,8 @@ def solve_mip(
     encodes region tests by their piecewise-affine surrogates (a seed for another optimiser:
     the claimed robustness is then not a bound of the exact one). Hard constraints are kept
     ``constraint_slack`` inside their bounds: one number, or one per constraint and step,
-    shape (n_constraints, steps + 1)."""
+    shape (n_constraints, steps + 1). ``cpu_limit``: HiGHS's search stops after that many
+    CPU seconds of its thread, as at ``time_limit`` (which still caps the wall clock)."""
     check_encodable(mission, ignore_quadratic=ignore_quadratic)
     if robust and mission.exogenous.params:
         raise SpecError("the robust encoding needs the exogenous parameters to enter the "
@@ -173,7 +175,7 @@ def solve_mip(
     solution = milp.solve(time_limit=time_limit, seed=seed, relative_gap=relative_gap,
                           feasibility_tolerance=feasibility_tolerance,
                           mip_start=None if start is None else builder.start_values(start),
-                          interrupt=interrupt)
+                          interrupt=interrupt, cpu_limit=cpu_limit)
     theta = builder.theta(solution)
     claimed = math.nan
     if solution.values is not None:  # there is a solution

@@ -178,12 +178,16 @@ class Milp:
         log: bool = False,
         mip_start: Mapping[int, float] | None = None,
         interrupt: Callable[[float, float], bool] | None = None,
+        cpu_limit: float | None = None,
     ) -> MilpSolution:
         """Solve with HiGHS; see ``MilpSolution`` for what comes back.
 
         ``mip_start``: values of some variables (HiGHS completes them into a first solution
         if it can). ``interrupt(primal, dual)``: asked as the search goes, with the best
         solution's objective and the bound so far (in the builder's sense); True stops it.
+        ``cpu_limit``: CPU seconds of the solving thread; when they are spent the search
+        stops as at ``time_limit`` (which still caps the wall-clock time), so the search
+        does not shrink when other work shares the machine.
         """
         highspy = import_highs()
         with _stdout_to_stderr():
@@ -222,10 +226,17 @@ class Milp:
                 highspy.HighsVarType.kInteger if i else highspy.HighsVarType.kContinuous
                 for i in self.integer
             ]
-        if interrupt is not None:
+        cpu_start = time.thread_time()  # HiGHS searches on the calling thread
+        spent: list[bool] = []
+        if interrupt is not None or cpu_limit is not None:
             def ask(event: Any) -> None:
+                if cpu_limit is not None and time.thread_time() - cpu_start >= cpu_limit:
+                    spent.append(True)
+                    event.interrupt()
+                    return
                 out = event.data_out
-                if interrupt(float(out.mip_primal_bound), float(out.mip_dual_bound)):
+                if interrupt is not None and interrupt(float(out.mip_primal_bound),
+                                                       float(out.mip_dual_bound)):
                     event.interrupt()
 
             h.cbMipInterrupt.subscribe(ask)
@@ -248,6 +259,8 @@ class Milp:
         if not has_solution:
             gap = math.inf
         name = h.modelStatusToString(status)
+        if spent and "interrupt" in name.lower():
+            name = "Time limit reached"  # the CPU-time limit: reported as the time limit
         return MilpSolution(
             status=_status_label(name, has_solution),
             has_solution=has_solution,

@@ -48,6 +48,11 @@ TUBE_FRACTION = 0.2
 TUBE_ROUNDS = 4
 #: An improvement smaller than this ends the tube's search.
 TUBE_GAIN = 1e-4
+#: Each MILP's limit is in CPU seconds of HiGHS's thread, so a machine shared with other work
+#: gets the same search as a quiet one (a limit in seconds of the wall clock had the door
+#: puzzle's seed reach 0.35 on a quiet machine and -0.15 on a loaded one); the wall clock
+#: is capped at this multiple of it.
+WALL_CAP = 3.0
 
 
 @dataclass(frozen=True)
@@ -119,7 +124,8 @@ def solve_staged(
     robust: bool = True,
 ) -> StagedPlan:
     """The best plan the coarse and tube stages find for ``chi`` (the nominal), each MILP
-    within ``time_limit`` (the tube's within a third of it). Region tests are encoded by
+    within ``time_limit`` CPU seconds of HiGHS's search (the tube's within a third of it;
+    the wall clock at most ``WALL_CAP`` times that). Region tests are encoded by
     their affine surrogates; quadratic costs are left to the optimiser that polishes the
     plan. SpecError if the mission is not encodable at all."""
     start = time.perf_counter()
@@ -135,7 +141,8 @@ def solve_staged(
         t0 = time.perf_counter()
         tube = None if around is None else (around, TUBE_FRACTION)
         try:
-            plan = solve_mip(mission, chi[None], time_limit=limit, facets=facets, seed=seed,
+            plan = solve_mip(mission, chi[None], time_limit=WALL_CAP * limit, cpu_limit=limit,
+                             facets=facets, seed=seed,
                              relative_gap=relative_gap, ignore_quadratic=True, surrogates=True,
                              constraint_slack=constraint_slack, robust=robust, coarsen=coarsen,
                              start=around, tube=tube)

@@ -143,6 +143,17 @@ def test_the_time_limit_is_honoured():
     assert report.binary > 2000  # the size the paper reports for mission 2 is 2806
 
 
+def test_a_cpu_limit_stops_the_search_as_the_time_limit_does():
+    mission = load_mission("specs/satellite-mission-2.yaml")
+    nominal = exogenous_space(mission).nominal[None]
+    solved = solve_mip(mission, nominal, time_limit=120.0, cpu_limit=1e-6)
+    report = solved.report
+    # stopped at HiGHS's first look at the clock, long before the wall-clock limit, and
+    # labelled as a time limit (not as a user's interrupt)
+    assert report.status in ("time-limit-feasible", "time-limit-no-solution")
+    assert report.solver_seconds < 60.0
+
+
 def test_nonlinear_models_and_predicates_are_refused():
     with pytest.raises(SpecError, match=r"linear dynamics.*'dubins'"):
         solve_mip(load_mission("specs/turtlebot-loiter.yaml"), np.zeros((1, 3)))
