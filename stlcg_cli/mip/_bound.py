@@ -14,12 +14,17 @@ angle)) of -(the distance). Every predicate's exact margin is therefore at most 
 surrogate margin), g(z) = z for z <= 0 and kappa z above; g is increasing, so it commutes
 with every min and max of the spec, and the exact robustness is at most g(the surrogate
 robustness) <= g(the MILP's bound): the bound reported.
+
+The MILP keeps its robustness at or above ``FLOOR`` = -2 ``TOLERANCE`` (a cut). Where no
+design reaches that, HiGHS reports the MILP infeasible, often in presolve (a stepping stones
+instance whose unconstrained MILP closed its gap below zero only after 262 s is proven so in
+0.0 s), and the bound is ``FLOOR``, below -``TOLERANCE``: no plan. Where a design reaches
+it, the cut leaves the optimum, and so the dual bound, as it was.
 """
 
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import threading
 import time
@@ -30,6 +35,9 @@ from ..errors import SpecError
 from ..mission.model import Mission
 from ..mission.spaces import exogenous_space
 from ..problem import TOLERANCE, UpperBound
+
+#: The cut on the MILP's robustness: infeasible means that no design reaches it.
+FLOOR = -2 * TOLERANCE
 
 
 def surrogate_stretch(mission: Mission) -> float:
@@ -72,20 +80,23 @@ def milp_bound(mission: Mission, *, time_limit: float, facets: int = 16, seed: i
         space = exogenous_space(mission)
         solved = solve_mip(mission, space.nominal[None], time_limit=time_limit, facets=facets,
                            seed=seed, ignore_quadratic=True, surrogates=True, relax=True,
-                           constraint_slack=0.0, effort=False,
+                           constraint_slack=0.0, effort=False, floor=FLOOR,
                            interrupt=lambda primal, dual: (dual < -TOLERANCE or primal > 0
                                                            or (stop is not None and stop())))
     except SpecError:
         return None
     report = solved.report
     kappa = surrogate_stretch(mission)
-    if report.status == "infeasible":
-        value, why = -math.inf, "no design satisfies the hard constraints"
+    if report.status == "infeasible":  # no design reaches FLOOR (the cut)
+        value, why = FLOOR, ("no design satisfies the hard constraints with a robustness of "
+                             f"at least {FLOOR:g}")
     else:
         dual = report.bound
         value = dual if dual <= 0 else kappa * dual
         why = ""
-    detail = (f"HiGHS's dual bound {report.bound:.6g} of the nominal MILP ({report.status}, "
+    shown = f"{report.bound:.6g}" if report.status != "infeasible" else f"< {FLOOR:g}"
+    detail = (f"HiGHS's dual bound {shown} of the nominal MILP with its robustness kept at "
+              f"or above {FLOOR:g} ({report.status}, "
               f"{report.binary} binaries, {report.solver_seconds:.1f} s): region tests by "
               f"their affine surrogates (kappa = {kappa:.4g}), norms by polygons erring "
               "upwards, hard constraints without slack; sound up to HiGHS's tolerances")

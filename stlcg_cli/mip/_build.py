@@ -138,6 +138,7 @@ def solve_mip(
     effort: bool = True,
     interrupt: Callable[[float, float], bool] | None = None,
     cpu_limit: float | None = None,
+    floor: float | None = None,
 ) -> MipPlan:
     """Build and solve the MILP for ``examples`` (rows of chi); the plan and a report.
 
@@ -147,7 +148,10 @@ def solve_mip(
     the claimed robustness is then not a bound of the exact one). Hard constraints are kept
     ``constraint_slack`` inside their bounds: one number, or one per constraint and step,
     shape (n_constraints, steps + 1). ``cpu_limit``: HiGHS's search stops after that many
-    CPU seconds of its thread, as at ``time_limit`` (which still caps the wall clock)."""
+    CPU seconds of its thread, as at ``time_limit`` (which still caps the wall clock).
+    ``floor``: the robustness is kept at or above it (a cut), so the MILP is infeasible when
+    no design reaches it, which HiGHS often proves at once where closing the gap of the
+    unconstrained problem takes minutes."""
     check_encodable(mission, ignore_quadratic=ignore_quadratic)
     if robust and mission.exogenous.params:
         raise SpecError("the robust encoding needs the exogenous parameters to enter the "
@@ -160,6 +164,8 @@ def solve_mip(
     tops = [builder.example(np.asarray(chi, float)) for chi in np.atleast_2d(examples)]
     rho = builder.robustness_variable(tops)
     milp = builder.milp
+    if floor is not None and rho is not None:
+        milp.lower[rho] = max(milp.lower[rho], float(floor))
     weight = float(mission.cost.effort_weight) * mission.dt / len(tops) if effort else 0.0
     objective = LinExpr() if rho is None else LinExpr.var(rho)
     for e in builder.effort_vars:

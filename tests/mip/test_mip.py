@@ -154,6 +154,18 @@ def test_a_cpu_limit_stops_the_search_as_the_time_limit_does():
     assert report.solver_seconds < 60.0
 
 
+def test_a_floor_on_the_robustness_cuts_off_only_what_lies_below_it(reach_avoid):
+    free = solve_mip(reach_avoid, np.zeros((1, 2)), time_limit=30).report
+    assert free.status == "optimal"
+    above = solve_mip(reach_avoid, np.zeros((1, 2)), time_limit=30,
+                      floor=free.claimed_rho + 0.05).report
+    assert above.status == "infeasible" and not above.has_solution
+    below = solve_mip(reach_avoid, np.zeros((1, 2)), time_limit=30,
+                      floor=free.claimed_rho - 0.05).report
+    assert below.status == "optimal"
+    assert below.claimed_rho == pytest.approx(free.claimed_rho, abs=1e-6)
+
+
 def test_nonlinear_models_and_predicates_are_refused():
     with pytest.raises(SpecError, match=r"linear dynamics.*'dubins'"):
         solve_mip(load_mission("specs/turtlebot-loiter.yaml"), np.zeros((1, 3)))

@@ -121,6 +121,18 @@ def test_a_goal_out_of_reach_is_proven_infeasible_by_the_milp():
     assert bound is not None and bound.proves_infeasible
 
 
+def test_a_robustness_just_below_zero_is_proven_at_once():
+    # held-out stepping stones 108: the MILP's optimum lies just below zero, so its dual bound
+    # crossed zero only after 262 s of HiGHS; with the cut at FLOOR presolve proves it
+    from stlcg_cli.bench.families import generate
+
+    m = parse_mission(generate("stepping-stones", 108), "stones-108.yaml")
+    assert not interval_bound(m).proves_infeasible
+    bound = milp_bound(m, time_limit=30)
+    assert bound is not None and bound.proves_infeasible
+    assert "at or above" in bound.detail
+
+
 def test_the_planner_reports_infeasible_with_its_proof(tmp_path):
     m = mission(start=(4.0, 5.0))
     result = plan(m, settings_for(m), seed=0)
