@@ -16,6 +16,7 @@ import jsonschema
 import numpy as np
 import pytest
 
+from stlcg_cli.bench.families import generate
 from stlcg_cli.judging import plan_document
 from stlcg_cli.mip import milp_bound, surrogate_stretch
 from stlcg_cli.mission.loader import parse_mission
@@ -124,8 +125,6 @@ def test_a_goal_out_of_reach_is_proven_infeasible_by_the_milp():
 def test_a_robustness_just_below_zero_is_proven_at_once():
     # held-out stepping stones 108: the MILP's optimum lies just below zero, so its dual bound
     # crossed zero only after 262 s of HiGHS; with the cut at FLOOR presolve proves it
-    from stlcg_cli.bench.families import generate
-
     m = parse_mission(generate("stepping-stones", 108), "stones-108.yaml")
     assert not interval_bound(m).proves_infeasible
     bound = milp_bound(m, time_limit=30)
